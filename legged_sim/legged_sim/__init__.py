@@ -1,0 +1,1 @@
+"""MuJoCo models of the RMLeg quadruped and biped, gaits and plant nodes."""

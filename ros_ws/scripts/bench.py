@@ -1,0 +1,53 @@
+"""Collect every ``<package>.benchmarks.<module>.run()`` into one flat JSON file."""
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import pkgutil
+import sys
+from pathlib import Path
+
+PACKAGES = ("tail_dynamics", "tail_control", "tail_drivers", "legged_sim")
+NOT_BENCHMARKS = {"timing"}
+
+
+def discover() -> dict[str, str]:
+    found = {}
+    for pkg in PACKAGES:
+        try:
+            benches = importlib.import_module(f"{pkg}.benchmarks")
+        except ModuleNotFoundError:
+            continue
+        for info in pkgutil.iter_modules(benches.__path__):
+            if info.name not in NOT_BENCHMARKS and not info.name.startswith("_"):
+                found[info.name] = f"{pkg}.benchmarks.{info.name}"
+    return found
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("names", nargs="*", help="benchmark modules to run (default: all)")
+    parser.add_argument("--out", default="out/bench.json")
+    args = parser.parse_args(argv)
+    benches = discover()
+    names = args.names or sorted(benches)
+    unknown = [n for n in names if n not in benches]
+    if unknown:
+        print(f"unknown benchmark {unknown}; available: {sorted(benches)}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    figures = json.loads(out.read_text()) if args.names and out.exists() else {}
+    for name in names:
+        result = importlib.import_module(benches[name]).run()
+        for key, value in result.items():
+            print(f"{key}: {value:.6g}")
+        figures.update(result)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n")
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Run every test of every package plus the cross-package tests in tests/.
+# Extra arguments go to pytest (for example: ./ros_ws/test.sh -k r3rt).
+set -euo pipefail
+WS="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(dirname "$WS")"
+if [ ! -f "$WS/env.sh" ]; then
+  echo "test: ros_ws/env.sh is missing; run ./ros_ws/setup.sh first" >&2
+  exit 1
+fi
+set +u
+# shellcheck disable=SC1091
+source "$WS/env.sh"
+set -u
+cd "$ROOT"
+# A private DDS domain per run keeps concurrent runs on one machine apart.
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-$(( ($$ % 100) + 1 ))}"
+exec python -m pytest -n "${TEST_WORKERS:-2}" "$@"

@@ -1,0 +1,22 @@
+"""ament_python build of tail_control."""
+
+from setuptools import find_packages, setup
+
+PACKAGE = "tail_control"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Robotic tails team",
+    maintainer_email="dev@tails.local",
+    description="State estimation and inner/outer-loop tail control laws, with thin rclpy nodes.",
+    license="Apache-2.0",
+    entry_points={"console_scripts": []},
+)

@@ -1,0 +1,22 @@
+"""ament_python build of tail_drivers."""
+
+from setuptools import find_packages, setup
+
+PACKAGE = "tail_drivers"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Robotic tails team",
+    maintainer_email="dev@tails.local",
+    description="Teensy/ESCON and load-cell drivers, wire protocol, hardware emulator and MCAP recorder.",
+    license="Apache-2.0",
+    entry_points={"console_scripts": []},
+)

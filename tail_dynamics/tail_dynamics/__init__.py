@@ -1,0 +1,1 @@
+"""Kinematics, dynamics and base loading of the R3RT, USRT and continuum tails (pure Python, no rclpy)."""
