@@ -37,6 +37,8 @@ UNITS: dict[str, dict[str, float]] = {
     "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "GPa": 1e9},
     "density": {"kg/m^3": 1.0, "g/cm^3": 1e3},
     "acceleration": {"m/s^2": 1.0},
+    "angular_velocity": {"rad/s": 1.0, "deg/s": np.pi / 180.0, "rpm": 2.0 * np.pi / 60.0},
+    "voltage": {"V": 1.0, "mV": 1e-3},
     "dimensionless": {"-": 1.0, "1": 1.0},
 }
 
