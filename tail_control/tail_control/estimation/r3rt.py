@@ -1,0 +1,104 @@
+"""R3RT sensing and state estimation (dissertation section 7.1.1).
+
+Sensors.  Three US Digital MA3 10-bit absolute encoders read the roll angle
+(through a timing belt) and the two spool/pulley angles; the pulley radius is
+r_cbl, so a pulley turns by the segment bend 6 beta_l (section 5.1.4, Eq. 6.5:
+six joints per segment, each at beta_l).  Each motor's speed comes from the
+ESCON 50/5 analog output, a voltage linear in motor shaft speed; the motor
+turns (roll) 15 x 3 = 45 times the roll rate and (bending) 15 x 2 = 30 times
+the pulley rate.
+
+The sensor model maps the true (q, q_dot) to a frame (counts with
+quantization, voltages with optional noise); the estimator inverts it: counts
+to angles at the centre of the count bin, roll unwrapped across turns, voltages
+to rates.  Bad readings are flagged and held (see :mod:`.estimate`).
+"""
+from __future__ import annotations
+
+import numpy as np
+from tail_dynamics.r3rt import JOINTS_PER_SEGMENT  # Eq. 6.5: six joints per segment, each at beta_l
+
+from ..config import R3rtSensorParameters
+from .estimate import EstimateFlag, FrameClock, LastGoodHold, StateEstimate
+from .frames import R3rtEncoderFrame
+
+
+def encoder_angles(params: R3rtSensorParameters, q) -> np.ndarray:
+    """Shaft angles seen by the three encoders [rad]: roll (belt), pulley 1, pulley 2 (= 6 beta_l)."""
+    q = np.asarray(q, dtype=float)
+    return np.array([params.roll_belt_ratio * q[0], JOINTS_PER_SEGMENT * q[1], JOINTS_PER_SEGMENT * q[2]])
+
+
+def motor_speed_ratios(params: R3rtSensorParameters) -> np.ndarray:
+    """Motor shaft speed per state rate: roll 15*3, bending 15*2*6 (pulley angle = 6 beta)."""
+    bend = params.bend_gearbox_ratio * params.bend_bevel_ratio * JOINTS_PER_SEGMENT
+    return np.array([params.roll_gearbox_ratio * params.roll_gear_ratio, bend, bend])
+
+
+def _zero_counts(params: R3rtSensorParameters) -> np.ndarray:
+    return np.array([params.roll_encoder_zero_counts, *params.spool_encoder_zero_counts])
+
+
+def sensor_frame(params: R3rtSensorParameters, q, qd, stamp: float, sequence: int,
+                 rng: np.random.Generator | None = None) -> R3rtEncoderFrame:
+    """The frame the MCU would send for the true state (q, q_dot).
+
+    Counts: floor(angle * N / 2 pi + zero) mod N (quantization, single-turn wrap).
+    Voltages: motor speed * V_fs / omega_fs, clipped to +-V_fs; Gaussian noise of
+    std ``speed_voltage_noise`` when ``rng`` is given.
+    """
+    n = params.encoder_counts_per_rev
+    counts = np.floor(encoder_angles(params, q) * n / (2 * np.pi) + _zero_counts(params)) % n
+    volts = motor_speed_ratios(params) * np.asarray(qd, dtype=float) * (
+        params.escon_voltage_full_scale / params.escon_speed_full_scale)
+    if rng is not None:
+        volts = volts + rng.normal(0.0, params.speed_voltage_noise, 3)
+    volts = np.clip(volts, -params.escon_voltage_full_scale, params.escon_voltage_full_scale)
+    return R3rtEncoderFrame(float(stamp), int(sequence), counts.astype(np.uint16), volts)
+
+
+def _wrap(angle):
+    return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+class R3rtEstimator:
+    """q = (phi, beta_1, beta_2) and q_dot from R3RT encoder frames; never raises on bad data."""
+
+    def __init__(self, params: R3rtSensorParameters):
+        self.params = params
+        self._ratios = motor_speed_ratios(params)
+        self._volt_to_speed = params.escon_speed_full_scale / params.escon_voltage_full_scale
+        self._hold = LastGoodHold(3)
+        self._clock = FrameClock(params.stale_timeout)
+        self._roll_encoder = None  # unwrapped roll encoder angle of the last good frame
+
+    def update(self, frame: R3rtEncoderFrame, now: float | None = None) -> StateEstimate:
+        """Estimate from one frame; ``now`` [s] enables the age check against ``stale_timeout``."""
+        p = self.params
+        if self._clock.is_stale(frame.stamp, frame.sequence, now):
+            return self._hold.stale(frame.stamp)
+        flags = EstimateFlag.NONE
+        counts = np.asarray(frame.encoder_counts, dtype=float)
+        volts = np.asarray(frame.speed_voltages, dtype=float)
+        q_ok = np.isfinite(counts)
+        qd_ok = np.isfinite(volts)
+        if not (q_ok.all() and qd_ok.all()):
+            flags |= EstimateFlag.NAN
+        counts = np.where(q_ok, counts, 0.0)
+        in_range = (counts >= 0) & (counts < p.encoder_counts_per_rev) & (counts == np.round(counts))
+        # Centre of the count bin, relative to the zero count, wrapped to (-pi, pi].
+        angle = _wrap((counts + 0.5 - _zero_counts(p)) * 2 * np.pi / p.encoder_counts_per_rev)
+        q = np.empty(3)
+        roll = angle[0] if self._roll_encoder is None else self._roll_encoder + _wrap(angle[0] - self._roll_encoder)
+        q[0] = roll / p.roll_belt_ratio
+        q[1:] = angle[1:] / JOINTS_PER_SEGMENT
+        in_range[1:] &= np.abs(q[1:]) <= p.bend_limit
+        saturated = np.abs(np.where(qd_ok, volts, 0.0)) >= p.escon_voltage_full_scale
+        if not (in_range[q_ok].all() and not saturated.any()):
+            flags |= EstimateFlag.OUT_OF_RANGE
+        q_ok &= in_range
+        qd_ok &= ~saturated
+        if q_ok[0]:
+            self._roll_encoder = roll
+        qd = np.where(qd_ok, volts, 0.0) * self._volt_to_speed / self._ratios
+        return self._hold.merge(frame.stamp, q, qd, q_ok, qd_ok, flags)
