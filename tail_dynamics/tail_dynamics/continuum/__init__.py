@@ -1,0 +1,1 @@
+"""Continuum (cable- and rod-driven) robot models, chapter 4."""

@@ -1,0 +1,460 @@
+"""Independent Cosserat-rod reference for the continuum robots (PyElastica).
+
+The continuum robots of chapter 4 are a spring-steel elastic core carrying
+eight rigid disks spaced ``L0`` apart (Fig. 4.1, Tables 4.1 and 4.3).  This
+module models the same structure as a *distributed* rod: a cantilevered
+PyElastica :class:`elastica.CosseratRod`, clamped at the base with its axis
+along ``z0`` (the straight configuration of Eq. 4.7 with ``k_i = 0``), gravity
+along ``-x0`` (Eq. 4.34), and the disks attached as lumped point masses and
+rotational inertias at the rod nodes ``s_i = i L0``.  It shares no code and no
+modelling assumption with the lumped virtual-power model (Sections 4.3-4.5)
+beyond the parameter tables, which is what makes it a reference.
+
+Conventions
+    * SI units throughout.  Disk ``i`` (1..8) sits at arc length ``i L0``.
+    * The tables' ``m_{i,bdy}`` and ``I_{i,bdy}`` lump "disk and subsegment"
+      (the core, and for the rod-driven robot the actuation rods, over one
+      subsegment).  The rod carries that material itself, distributed, so the
+      point mass added at disk ``i`` is ``m_{i,bdy} - mu_i L0`` and the radial
+      inertia ``I_{i,bdy,xx} - mu_i L0^3/12`` (the slender-bar inertia of the
+      subsegment, which the distributed mass already represents), where
+      ``mu_i`` is the line density of subsegment ``i``.  Total mass therefore
+      equals the tables' total.
+    * Rod-driven robot (Eqs. 4.39-4.40): at zero actuation the actuation rods
+      slide freely in their holes and bend with the core about their own axes,
+      so subsegment ``i`` has bending stiffness ``E_core J_core + n_i E_rod J_rod``
+      and line density ``rho (A_core + n_i A_rod)``, with ``n_i`` the number of
+      rods passing through it (six in segment 1, three in segment 2).
+
+Numerics (see doc/continuum_reference.md for the measured sensitivity)
+    PyElastica integrates explicitly (position Verlet).  With the physical
+    shear/axial stiffness and the core's tiny rotary inertia the stable time
+    step would be ~1e-7 s.  The lumped model and Euler-Bernoulli theory treat
+    the core as unshearable and inextensible and its rotary inertia is
+    negligible next to the disks', so :class:`RodDiscretization` softens the
+    shear and axial stiffness to penalty values (still ~100x stiffer than
+    needed to keep those strains below 1e-3 of the bending strains) and
+    inflates only the *core's own* rotary inertia; the disks' inertias are
+    added unscaled.  This permits a time step of 2e-5 s.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import elastica as ea
+import numpy as np
+
+#: Density of ASTM A228 spring steel (music wire).  The dissertation gives
+#: no density; 7850 kg/m^3 makes the core subsegment 0.200 g, and the
+#: tables' body masses minus that equal an ABS disk of the stated size.
+SPRING_STEEL_DENSITY = 7850.0
+
+#: Table 4.1, cable-driven prototype (SI values).
+TABLE_4_1_CABLE: dict[str, Any] = {
+    "m_bdy": 1.669e-3, "I_bdy_xx": 9.821e-8, "I_bdy_zz": 1.654e-7, "L0": 0.030,
+    "J_xx_core": 5.743e-14, "J_zz_core": 1.149e-13,
+    "E_core": 2.1e11, "G_core": 8e10, "g": 9.81,
+}
+
+#: Table 4.3, rod-driven prototype (SI values; per-segment entries S1, S2).
+TABLE_4_3_ROD: dict[str, Any] = {
+    "m_bdy": [2.869e-3, 2.869e-3], "I_bdy_xx": [7.690e-6, 3.894e-6],
+    "I_bdy_zz": [3.531e-7, 2.593e-7], "L0": 0.030,
+    "J_xx_core": 5.743e-14, "J_xx_rod": 5.743e-14,
+    "E_core": 2.1e11, "E_rod": 2.1e11, "G_core": 8e10, "g": 9.81,
+}
+
+#: Disk at which each actuation rod k = 1..6 terminates (Section 4.2).
+ROD_TERMINATION_DISKS = (4, 4, 4, 8, 8, 8)
+
+# Timoshenko shear coefficient PyElastica uses for a round section.
+_SHEAR_COEFFICIENT = 27.0 / 28.0
+
+
+@dataclass(frozen=True, eq=False)
+class RodReferenceModel:
+    """Cantilevered rod of ``n`` subsegments with point masses at their distal ends.
+
+    Per-subsegment arrays have shape ``(n,)``; entry ``i`` is subsegment
+    ``i+1`` (between disks ``i`` and ``i+1``) for the rod properties and disk
+    ``i+1`` for the attachments.
+    """
+
+    subsegment_length: float
+    core_diameter: float
+    youngs_modulus: float
+    shear_modulus: float
+    density: float
+    bending_stiffness: np.ndarray      # E J of the bending members, N m^2
+    torsional_stiffness: np.ndarray    # G J_zz of the members, N m^2
+    line_density: np.ndarray           # mass per length, kg/m
+    point_mass: np.ndarray             # added at disk i, kg
+    point_inertia_radial: np.ndarray   # about a diameter of disk i, kg m^2
+    point_inertia_axial: np.ndarray    # about the rod axis at disk i, kg m^2
+    gravity: np.ndarray = field(default_factory=lambda: np.array([-9.81, 0.0, 0.0]))
+
+    @property
+    def n_subsegments(self) -> int:
+        return len(self.bending_stiffness)
+
+    @property
+    def length(self) -> float:
+        return self.n_subsegments * self.subsegment_length
+
+    @property
+    def total_mass(self) -> float:
+        return float(np.sum(self.line_density) * self.subsegment_length + np.sum(self.point_mass))
+
+
+@dataclass(frozen=True)
+class RodDiscretization:
+    """Numerical choices of the reference (defaults used for all reported numbers).
+
+    elements_per_subsegment: rod elements between two disks (disks land on nodes).
+    time_step: position-Verlet step, s.
+    shear_penalty, axial_penalty: factors on the physical shear (alpha G A)
+        and axial (E A) stiffness.
+    rotary_inertia_scale: factor on the rod material's own rotary inertia.
+    """
+
+    elements_per_subsegment: int = 3
+    time_step: float = 2e-5
+    shear_penalty: float = 1e-2
+    axial_penalty: float = 1e-3
+    rotary_inertia_scale: float = 1e3
+
+
+DEFAULT_DISCRETIZATION = RodDiscretization()
+
+
+# --------------------------------------------------------------------------- parameters
+
+_ALIASES = {
+    "L0": ("L0", "L_0", "subsegment_length", "disk_spacing"),
+    "m_bdy": ("m_bdy", "m_i_bdy", "body_mass", "disk_mass", "mass"),
+    "I_bdy_xx": ("I_bdy_xx", "I_i_bdy_xx", "I_xx", "body_inertia_radial", "inertia_radial"),
+    "I_bdy_zz": ("I_bdy_zz", "I_i_bdy_zz", "I_zz", "body_inertia_axial", "inertia_axial"),
+    "J_xx_core": ("J_xx_core", "core_second_moment", "core_second_moment_of_area"),
+    "J_zz_core": ("J_zz_core", "core_polar_moment", "core_polar_moment_of_area"),
+    "E_core": ("E_core", "core_youngs_modulus", "youngs_modulus_core"),
+    "G_core": ("G_core", "core_shear_modulus", "shear_modulus_core"),
+    "J_xx_rod": ("J_xx_rod", "rod_second_moment", "rod_second_moment_of_area"),
+    "E_rod": ("E_rod", "rod_youngs_modulus", "youngs_modulus_rod"),
+    "g": ("g", "gravity", "gravitational_acceleration"),
+    "density": ("core_density", "density", "rho_core"),
+}
+
+
+def _lookup(params: Any, key: str, default: Any = None) -> Any:
+    """Value of a table entry from a mapping or an attribute object, by alias."""
+    for name in _ALIASES[key]:
+        if isinstance(params, Mapping):
+            if name in params:
+                return params[name]
+        elif hasattr(params, name):
+            return getattr(params, name)
+    if default is None:
+        raise KeyError(f"continuum parameters lack '{key}' (any of {_ALIASES[key]})")
+    return default
+
+
+def _per_disk(value: Any, n: int) -> np.ndarray:
+    """Broadcast a scalar, per-segment (two halves) or per-disk value to ``(n,)``."""
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.size == 1:
+        return np.full(n, arr[0])
+    if arr.size == n:
+        return arr.copy()
+    if n % arr.size == 0:
+        return np.repeat(arr, n // arr.size)
+    raise ValueError(f"cannot spread {arr.size} values over {n} disks")
+
+
+def _diameter(second_moment_of_area: float) -> float:
+    """Round-section diameter from J_xx = pi d^4 / 64."""
+    return float((64.0 * second_moment_of_area / np.pi) ** 0.25)
+
+
+def reference_model(params: Any, n_disks: int = 8) -> RodReferenceModel:
+    """Reference rod of a prototype from its table parameters.
+
+    ``params`` is a mapping or an object with attributes holding SI values
+    named as in Tables 4.1/4.3 (``m_bdy``, ``I_bdy_xx``, ``I_bdy_zz``, ``L0``,
+    ``J_xx_core``, ``J_zz_core``, ``E_core``, ``G_core``, ``g``; optional
+    ``J_xx_rod``/``E_rod`` make it the rod-driven robot, optional
+    ``core_density`` overrides :data:`SPRING_STEEL_DENSITY`).  Body values may
+    be scalar, per segment (2) or per disk (8).
+    """
+    L0 = float(_lookup(params, "L0"))
+    j_core = float(_lookup(params, "J_xx_core"))
+    e_core = float(_lookup(params, "E_core"))
+    g_core = float(_lookup(params, "G_core"))
+    j_polar = float(_lookup(params, "J_zz_core", 2.0 * j_core))
+    rho = float(_lookup(params, "density", SPRING_STEEL_DENSITY))
+    d_core = _diameter(j_core)
+    area_core = np.pi * d_core**2 / 4.0
+
+    rods = np.zeros(n_disks)
+    e_rod = float(_lookup(params, "E_rod", 0.0) or 0.0)
+    j_rod = float(_lookup(params, "J_xx_rod", 0.0) or 0.0)
+    if e_rod > 0.0 and j_rod > 0.0:
+        subsegment = np.arange(1, n_disks + 1)
+        rods = np.array([np.sum(np.asarray(ROD_TERMINATION_DISKS) >= i) for i in subsegment], float)
+    area_rod = np.pi * _diameter(j_rod) ** 2 / 4.0 if j_rod > 0.0 else 0.0
+
+    bending = e_core * j_core + rods * e_rod * j_rod
+    torsion = g_core * j_polar + rods * g_core * 2.0 * j_rod  # rods taken as the core's steel
+    line_density = rho * (area_core + rods * area_rod)
+
+    m_body = _per_disk(_lookup(params, "m_bdy"), n_disks)
+    i_rad = _per_disk(_lookup(params, "I_bdy_xx"), n_disks)
+    i_ax = _per_disk(_lookup(params, "I_bdy_zz"), n_disks)
+    subsegment_mass = line_density * L0
+    point_mass = m_body - subsegment_mass
+    if np.any(point_mass <= 0.0):
+        raise ValueError("body mass smaller than the rod material of its subsegment; "
+                         "check m_bdy and core density")
+    point_inertia_radial = np.maximum(i_rad - subsegment_mass * L0**2 / 12.0, 0.0)
+    g = float(_lookup(params, "g"))
+    return RodReferenceModel(
+        subsegment_length=L0, core_diameter=d_core, youngs_modulus=e_core,
+        shear_modulus=g_core, density=rho, bending_stiffness=bending,
+        torsional_stiffness=torsion, line_density=line_density, point_mass=point_mass,
+        point_inertia_radial=point_inertia_radial, point_inertia_axial=i_ax,
+        gravity=np.array([-g, 0.0, 0.0]))
+
+
+def bare_cantilever(params: Any, n_subsegments: int = 8,
+                    tip_mass: float = 0.0) -> RodReferenceModel:
+    """The prototype's core alone (no disks), optionally with a tip point mass."""
+    j_core = float(_lookup(params, "J_xx_core"))
+    d_core = _diameter(j_core)
+    rho = float(_lookup(params, "density", SPRING_STEEL_DENSITY))
+    n = n_subsegments
+    point_mass = np.zeros(n)
+    point_mass[-1] = tip_mass
+    return RodReferenceModel(
+        subsegment_length=float(_lookup(params, "L0")), core_diameter=d_core,
+        youngs_modulus=float(_lookup(params, "E_core")),
+        shear_modulus=float(_lookup(params, "G_core")), density=rho,
+        bending_stiffness=np.full(n, float(_lookup(params, "E_core")) * j_core),
+        torsional_stiffness=np.full(n, float(_lookup(params, "G_core"))
+                                    * float(_lookup(params, "J_zz_core", 2.0 * j_core))),
+        line_density=np.full(n, rho * np.pi * d_core**2 / 4.0), point_mass=point_mass,
+        point_inertia_radial=np.zeros(n), point_inertia_axial=np.zeros(n),
+        gravity=np.array([-float(_lookup(params, "g")), 0.0, 0.0]))
+
+
+# --------------------------------------------------------------------------- PyElastica set-up
+
+class _Simulator(ea.BaseSystemCollection, ea.Constraints, ea.Forcing, ea.Damping):
+    """PyElastica system collection with the modules the reference needs."""
+
+
+@dataclass
+class RodSimulation:
+    """A finalized PyElastica simulation of one reference rod."""
+
+    model: RodReferenceModel
+    discretization: RodDiscretization
+    simulator: _Simulator
+    rod: ea.CosseratRod
+    disk_nodes: np.ndarray
+    time: float = 0.0
+
+    def __post_init__(self) -> None:
+        self._stepper = ea.PositionVerlet()
+
+    def advance(self, n_steps: int) -> None:
+        """Integrate ``n_steps`` time steps."""
+        dt = self.discretization.time_step
+        t = self.time
+        for _ in range(n_steps):
+            t = self._stepper.step(self.simulator, t, dt)
+        self.time = float(t)
+
+    def disk_positions(self) -> np.ndarray:
+        """Positions of the disk centres, ``(n_disks, 3)``, m."""
+        return self.rod.position_collection[:, self.disk_nodes].T.copy()
+
+    def max_speed(self) -> float:
+        return float(np.max(np.linalg.norm(self.rod.velocity_collection, axis=0)))
+
+
+def _element_values(per_subsegment: np.ndarray, m: int) -> np.ndarray:
+    return np.repeat(per_subsegment, m)
+
+
+def build_simulation(model: RodReferenceModel,
+                     disc: RodDiscretization = DEFAULT_DISCRETIZATION,
+                     damping_rate: float = 0.0) -> RodSimulation:
+    """Straight clamped rod with disks attached, gravity on, ready to step.
+
+    ``damping_rate`` (1/s) adds PyElastica's AnalyticalLinearDamper with a
+    uniform constant (mass-proportional damping: every mode decays at
+    ``damping_rate/2``), used only to relax to the static equilibrium.
+    """
+    m = disc.elements_per_subsegment
+    n_elem = model.n_subsegments * m
+    dl = model.subsegment_length / m
+    rod = ea.CosseratRod.straight_rod(
+        n_elem, np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]),
+        model.length, model.core_diameter / 2.0, model.density,
+        youngs_modulus=model.youngs_modulus, shear_modulus=model.shear_modulus)
+
+    # Rod material per element (bundle of core and, if any, actuation rods).
+    mu = _element_values(model.line_density, m)
+    area = mu / model.density
+    radius_of_gyration_sq = model.core_diameter**2 / 16.0   # solid round strand
+    rod.mass[:] = 0.0
+    rod.mass[:-1] += 0.5 * mu * dl
+    rod.mass[1:] += 0.5 * mu * dl
+    inertia = np.zeros((3, 3, n_elem))
+    rotary = disc.rotary_inertia_scale * mu * dl * radius_of_gyration_sq
+    inertia[0, 0] = inertia[1, 1] = rotary
+    inertia[2, 2] = 2.0 * rotary
+    shear = np.zeros((3, 3, n_elem))
+    shear[0, 0] = shear[1, 1] = disc.shear_penalty * _SHEAR_COEFFICIENT * model.shear_modulus * area
+    shear[2, 2] = disc.axial_penalty * model.youngs_modulus * area
+    rod.shear_matrix[:] = shear
+    # Bending/twist at the n_elem-1 interior (Voronoi) nodes: mean of the neighbours.
+    ei = _element_values(model.bending_stiffness, m)
+    gj = _element_values(model.torsional_stiffness, m)
+    bend = np.zeros((3, 3, n_elem - 1))
+    bend[0, 0] = bend[1, 1] = 0.5 * (ei[1:] + ei[:-1])
+    bend[2, 2] = 0.5 * (gj[1:] + gj[:-1])
+    # Clamp: element 0 is held, so the first Voronoi domain [dl/2, 3dl/2] is
+    # the first compliant stretch and [0, dl/2] would stay rigid (an O(dl)
+    # shortening of the cantilever: -8 % tip sag at dl = 10 mm).  Let the first
+    # joint carry the compliance of [0, 3dl/2] instead.
+    bend[..., 0] *= 2.0 / 3.0
+    rod.bend_matrix[:] = bend
+
+    # Disks: point mass on node i*m, rotational inertia split over the two
+    # elements meeting there (all of it on the last element for the tip disk).
+    disk_nodes = m * np.arange(1, model.n_subsegments + 1)
+    rod.mass[disk_nodes] += model.point_mass
+    for node, i_rad, i_ax in zip(disk_nodes, model.point_inertia_radial,
+                                 model.point_inertia_axial):
+        elements = (node - 1, node) if node < n_elem else (node - 1,)
+        for e in elements:
+            share = 1.0 / len(elements)
+            inertia[0, 0, e] += share * i_rad
+            inertia[1, 1, e] += share * i_rad
+            inertia[2, 2, e] += share * i_ax
+    rod.mass_second_moment_of_inertia[:] = inertia
+    rod.inv_mass_second_moment_of_inertia[:] = np.linalg.inv(inertia.transpose(2, 0, 1)).transpose(1, 2, 0)
+
+    sim = _Simulator()
+    sim.append(rod)
+    sim.constrain(rod).using(ea.OneEndFixedBC, constrained_position_idx=(0,),
+                             constrained_director_idx=(0,))
+    sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.asarray(model.gravity, float))
+    if damping_rate > 0.0:
+        sim.dampen(rod).using(ea.AnalyticalLinearDamper,
+                              uniform_damping_constant=damping_rate,
+                              time_step=disc.time_step)
+    sim.finalize()
+    return RodSimulation(model, disc, sim, rod, disk_nodes)
+
+
+# --------------------------------------------------------------------------- algorithms
+
+@dataclass(frozen=True)
+class FreeResponse:
+    """Sampled free response: ``times (k,)`` s and ``disk_positions (k, n, 3)`` m."""
+
+    times: np.ndarray
+    disk_positions: np.ndarray
+
+
+def _as_model(params: Any) -> RodReferenceModel:
+    return params if isinstance(params, RodReferenceModel) else reference_model(params)
+
+
+def simulate_free_response(params: Any, duration: float,
+                           disc: RodDiscretization = DEFAULT_DISCRETIZATION,
+                           sample_period: float = 5e-4) -> FreeResponse:
+    """Undamped response after release from the straight configuration.
+
+    This is the dissertation's zero-actuation case (Fig. 4.8: released at
+    ``t = 0`` from ``beta_i ~ 0``): the rod falls under gravity and oscillates
+    about its static equilibrium.  ``params``: a :class:`RodReferenceModel` or
+    table parameters (see :func:`reference_model`).
+    """
+    sim = build_simulation(_as_model(params), disc)
+    every = max(1, int(round(sample_period / disc.time_step)))
+    n_samples = int(np.ceil(duration / (every * disc.time_step)))
+    times = np.empty(n_samples + 1)
+    positions = np.empty((n_samples + 1, len(sim.disk_nodes), 3))
+    times[0], positions[0] = sim.time, sim.disk_positions()
+    for k in range(1, n_samples + 1):
+        sim.advance(every)
+        times[k], positions[k] = sim.time, sim.disk_positions()
+    return FreeResponse(times, positions)
+
+
+def static_sag(params: Any, disc: RodDiscretization = DEFAULT_DISCRETIZATION,
+               damping_rate: float = 40.0, speed_tolerance: float = 1e-6,
+               max_time: float = 5.0) -> np.ndarray:
+    """Disk positions ``(n, 3)`` at the zero-actuation static equilibrium, m.
+
+    Dynamic relaxation: released from straight with uniform analytical
+    damping ``damping_rate`` (1/s; about twice the first angular frequency
+    is near-critical), integrated until every node is slower than
+    ``speed_tolerance`` (m/s).  Raises RuntimeError if ``max_time`` passes
+    first.
+    """
+    sim = build_simulation(_as_model(params), disc, damping_rate=damping_rate)
+    chunk = max(1, int(round(0.01 / disc.time_step)))
+    while sim.time < max_time:
+        sim.advance(chunk)
+        if sim.max_speed() < speed_tolerance:
+            return sim.disk_positions()
+    raise RuntimeError(f"static_sag: not converged after {max_time} s "
+                       f"(max speed {sim.max_speed():.3g} m/s)")
+
+
+def dominant_frequency(times: np.ndarray, signal: np.ndarray) -> float:
+    """Frequency (Hz) of the dominant oscillation of a uniformly sampled signal.
+
+    The FFT peak of the mean-removed, Hann-windowed signal gives a first
+    guess; it is refined by a separable least-squares fit of
+    ``c + a cos(2 pi f t) + b sin(2 pi f t)`` (golden-section search on ``f``
+    within one FFT bin), which is accurate with only a few periods recorded.
+    """
+    from scipy.optimize import minimize_scalar
+
+    t = np.asarray(times, float) - times[0]
+    x = np.asarray(signal, float) - np.mean(signal)
+    dt = t[1] - t[0]
+    n_fft = 16 * len(x)
+    spectrum = np.abs(np.fft.rfft(x * np.hanning(len(x)), n_fft))
+    freqs = np.fft.rfftfreq(n_fft, dt)
+    f0 = freqs[1 + np.argmax(spectrum[1:])]
+    bin_width = 1.0 / (t[-1] + dt)
+
+    def residual(f: float) -> float:
+        basis = np.column_stack([np.ones_like(t), np.cos(2 * np.pi * f * t),
+                                 np.sin(2 * np.pi * f * t)])
+        coef, *_ = np.linalg.lstsq(basis, signal, rcond=None)
+        return float(np.sum((basis @ coef - signal) ** 2))
+
+    lo, hi = max(f0 - bin_width, 0.5 * f0), f0 + bin_width
+    result = minimize_scalar(residual, bounds=(lo, hi), method="bounded",
+                             options={"xatol": 1e-6 * f0})
+    return float(result.x)
+
+
+def first_natural_frequency(params: Any, duration: float = 1.2,
+                            disc: RodDiscretization = DEFAULT_DISCRETIZATION) -> float:
+    """First bending natural frequency (Hz) from the free response.
+
+    Fits the tip disk's x-coordinate (the coordinate the dissertation
+    transforms, Fig. 4.11) of :func:`simulate_free_response` over
+    ``duration`` seconds with :func:`dominant_frequency`.  Record at least
+    three periods.
+    """
+    response = simulate_free_response(params, duration, disc)
+    return dominant_frequency(response.times, response.disk_positions[:, -1, 0])

@@ -1,0 +1,146 @@
+"""Checks that the PyElastica reference rod is set up right.
+
+Every expected value comes from an independent calculation written here:
+Euler-Bernoulli cantilever formulas, Rayleigh's method, and a linear
+Euler-Bernoulli integration of the prototypes' bending moment.  Tolerances:
+the reference uses 3 elements per 30 mm subsegment, whose measured
+discretization error is below 1 % in sag and 0.3 % in frequency, and the
+prototypes sag by ~8 % of their length, so geometric nonlinearity (ignored by
+the linear checks) adds up to ~1 %.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tail_dynamics.continuum import reference_rod as rr
+
+G = 9.81
+BETA1 = 1.8751040687  # first root of 1 + cos(b) cosh(b) = 0
+
+
+@pytest.fixture(scope="module")
+def bare():
+    return rr.bare_cantilever(rr.TABLE_4_1_CABLE)
+
+
+def _beam_constants(model: rr.RodReferenceModel):
+    return model.bending_stiffness[0], model.line_density[0], model.length
+
+
+def test_core_geometry_from_table():
+    """J_xx = 5.743e-14 m^4 is the 1.04 mm wire of the prototypes (Section 4.6)."""
+    model = rr.reference_model(rr.TABLE_4_1_CABLE)
+    assert model.core_diameter == pytest.approx(1.04e-3, rel=1e-3)
+    assert model.length == pytest.approx(0.240)
+
+
+@pytest.mark.parametrize("table", [rr.TABLE_4_1_CABLE, rr.TABLE_4_3_ROD])
+def test_simulated_mass_equals_table_total(table):
+    """Rod material plus disk point masses in the PyElastica rod = 8 m_bdy."""
+    model = rr.reference_model(table)
+    sim = rr.build_simulation(model)
+    expected = np.sum(np.broadcast_to(np.repeat(table["m_bdy"], 8 // np.size(table["m_bdy"])), 8))
+    assert np.sum(sim.rod.mass) == pytest.approx(expected, rel=1e-12)
+    # disks sit on the nodes at s_i = i L0
+    np.testing.assert_allclose(sim.disk_positions()[:, 2], 0.030 * np.arange(1, 9), atol=1e-12)
+
+
+def test_bare_cantilever_static_tip_deflection(bare):
+    """w = q L^4 / (8 E I) under its own weight."""
+    ei, mu, length = _beam_constants(bare)
+    expected = mu * G * length**4 / (8.0 * ei)
+    tip = rr.static_sag(bare, damping_rate=160.0)[-1]
+    assert -tip[0] == pytest.approx(expected, rel=0.02)
+    assert abs(tip[1]) < 1e-12
+
+
+def test_bare_cantilever_first_frequency(bare):
+    """f1 = 1.875^2 / (2 pi L^2) sqrt(E I / (rho A))."""
+    ei, mu, length = _beam_constants(bare)
+    expected = BETA1**2 / (2.0 * np.pi * length**2) * np.sqrt(ei / mu)
+    assert rr.first_natural_frequency(bare, duration=0.3) == pytest.approx(expected, rel=0.02)
+
+
+def test_tip_mass_cantilever_static_and_rayleigh_frequency():
+    """Tip mass M = 2 m_core: w = M g L^3/(3EI) + q L^4/(8EI);
+    Rayleigh: omega^2 = 3 E I / (L^3 (M + 33/140 m_core))."""
+    probe = rr.bare_cantilever(rr.TABLE_4_1_CABLE)
+    ei, mu, length = _beam_constants(probe)
+    core_mass = mu * length
+    tip_mass = 2.0 * core_mass
+    model = rr.bare_cantilever(rr.TABLE_4_1_CABLE, tip_mass=tip_mass)
+    w_expected = tip_mass * G * length**3 / (3 * ei) + mu * G * length**4 / (8 * ei)
+    assert -rr.static_sag(model, damping_rate=80.0)[-1, 0] == pytest.approx(w_expected, rel=0.02)
+    f_expected = np.sqrt(3 * ei / (length**3 * (tip_mass + 33.0 / 140.0 * core_mass))) / (2 * np.pi)
+    assert rr.first_natural_frequency(model, duration=0.5) == pytest.approx(f_expected, rel=0.02)
+
+
+def _euler_bernoulli_sag(model: rr.RodReferenceModel, n: int = 4801):
+    """Linear EB deflection of the loaded cantilever: w'' = M(s)/EI(s).
+
+    Returns the grid, the deflection w(s) (positive = along gravity), the
+    slope, and the values and slopes at the disks.
+    """
+    length, L0 = model.length, model.subsegment_length
+    s = np.linspace(0.0, length, n)
+    seg = np.minimum((s / L0).astype(int), model.n_subsegments - 1)
+    mu, ei = model.line_density[seg], model.bending_stiffness[seg]
+    g = -model.gravity[0]
+    q = mu * g
+
+    def integral_to_tip(f):  # int_s^L f ds by the trapezoid rule
+        cells = 0.5 * (f[1:] + f[:-1]) * np.diff(s)
+        return np.concatenate([np.cumsum(cells[::-1])[::-1], [0.0]])
+
+    moment = integral_to_tip(q * s) - s * integral_to_tip(q)
+    disks = L0 * np.arange(1, model.n_subsegments + 1)
+    for sd, m in zip(disks, model.point_mass):
+        moment += np.where(s < sd, m * g * (sd - s), 0.0)
+    curvature = moment / ei
+    slope = np.concatenate([[0.0], np.cumsum(0.5 * (curvature[1:] + curvature[:-1]) * np.diff(s))])
+    w = np.concatenate([[0.0], np.cumsum(0.5 * (slope[1:] + slope[:-1]) * np.diff(s))])
+    return s, w, slope, np.interp(disks, s, w), np.interp(disks, s, slope)
+
+
+@pytest.fixture(scope="module", params=["cable", "rod"])
+def prototype(request):
+    table = rr.TABLE_4_1_CABLE if request.param == "cable" else rr.TABLE_4_3_ROD
+    return rr.reference_model(table)
+
+
+def test_prototype_sag_matches_euler_bernoulli_superposition(prototype):
+    """Per-disk sag of both prototypes vs a linear EB integration of the same loads."""
+    _, _, _, w_disks, _ = _euler_bernoulli_sag(prototype)
+    sag = rr.static_sag(prototype)
+    np.testing.assert_allclose(-sag[:, 0], w_disks, rtol=0, atol=0.02 * w_disks[-1])
+    assert np.max(np.abs(sag[:, 1])) < 1e-12
+
+
+def test_prototype_first_frequency_matches_rayleigh(prototype):
+    """Rayleigh's quotient with the static-deflection shape, disks' rotary inertia included."""
+    s, w, slope, w_d, slope_d = _euler_bernoulli_sag(prototype)
+    seg = np.minimum((s / prototype.subsegment_length).astype(int), prototype.n_subsegments - 1)
+    mu = prototype.line_density[seg]
+    g = -prototype.gravity[0]
+    work = g * (np.trapezoid(mu * w, s) + np.sum(prototype.point_mass * w_d))
+    kinetic = (np.trapezoid(mu * w**2, s) + np.sum(prototype.point_mass * w_d**2)
+               + np.sum(prototype.point_inertia_radial * slope_d**2))
+    f_rayleigh = np.sqrt(work / kinetic) / (2 * np.pi)
+    assert rr.first_natural_frequency(prototype) == pytest.approx(f_rayleigh, rel=0.02)
+
+
+def test_penalty_stiffness_does_not_bias_sag():
+    """Tenfold stiffer shear/axial penalties change the cable robot's sag by < 0.3 %."""
+    model = rr.reference_model(rr.TABLE_4_1_CABLE)
+    stiff = rr.RodDiscretization(shear_penalty=1e-1, axial_penalty=1e-2, time_step=6e-6)
+    base = rr.static_sag(model)
+    stiffer = rr.static_sag(model, stiff)
+    np.testing.assert_allclose(stiffer[:, 0], base[:, 0], rtol=0, atol=3e-3 * abs(base[-1, 0]))
+
+
+def test_dominant_frequency_recovers_known_sinusoid():
+    """The estimator on 2.5 periods of a sinusoid plus offset and a 6x harmonic."""
+    t = np.arange(0.0, 0.5, 5e-4)
+    x = -0.01 + 0.008 * np.cos(2 * np.pi * 5.123 * t + 0.3) + 4e-4 * np.sin(2 * np.pi * 32.0 * t)
+    assert rr.dominant_frequency(t, x) == pytest.approx(5.123, rel=2e-3)
