@@ -49,6 +49,11 @@ import numpy as np
 #: no density; 7850 kg/m^3 makes the core subsegment 0.200 g, and the
 #: tables' body masses minus that equal an ABS disk of the stated size.
 SPRING_STEEL_DENSITY = 7850.0
+#: Moduli of the same wire (Table 4.1), used when a parameter set gives only
+#: rigidities (the lumped model's ``EI_core``) or, for the rod-driven robot,
+#: no shear modulus.
+SPRING_STEEL_YOUNGS_MODULUS = 2.1e11
+SPRING_STEEL_SHEAR_MODULUS = 8e10
 
 #: Table 4.1, cable-driven prototype (SI values).
 TABLE_4_1_CABLE: dict[str, Any] = {
@@ -62,7 +67,7 @@ TABLE_4_3_ROD: dict[str, Any] = {
     "m_bdy": [2.869e-3, 2.869e-3], "I_bdy_xx": [7.690e-6, 3.894e-6],
     "I_bdy_zz": [3.531e-7, 2.593e-7], "L0": 0.030,
     "J_xx_core": 5.743e-14, "J_xx_rod": 5.743e-14,
-    "E_core": 2.1e11, "E_rod": 2.1e11, "G_core": 8e10, "g": 9.81,
+    "E_core": 2.1e11, "E_rod": 2.1e11, "g": 9.81,
 }
 
 #: Disk at which each actuation rod k = 1..6 terminates (Section 4.2).
@@ -130,31 +135,40 @@ DEFAULT_DISCRETIZATION = RodDiscretization()
 
 # --------------------------------------------------------------------------- parameters
 
+# Names under which a parameter set may hold each quantity: the tables'
+# symbols, the keys of ros_ws/config/continuum_*.yaml (as returned in SI by
+# tail_dynamics.params.load_parameters), and the lumped ContinuumModel's fields.
 _ALIASES = {
-    "L0": ("L0", "L_0", "subsegment_length", "disk_spacing"),
-    "m_bdy": ("m_bdy", "m_i_bdy", "body_mass", "disk_mass", "mass"),
-    "I_bdy_xx": ("I_bdy_xx", "I_i_bdy_xx", "I_xx", "body_inertia_radial", "inertia_radial"),
-    "I_bdy_zz": ("I_bdy_zz", "I_i_bdy_zz", "I_zz", "body_inertia_axial", "inertia_axial"),
-    "J_xx_core": ("J_xx_core", "core_second_moment", "core_second_moment_of_area"),
-    "J_zz_core": ("J_zz_core", "core_polar_moment", "core_polar_moment_of_area"),
-    "E_core": ("E_core", "core_youngs_modulus", "youngs_modulus_core"),
-    "G_core": ("G_core", "core_shear_modulus", "shear_modulus_core"),
-    "J_xx_rod": ("J_xx_rod", "rod_second_moment", "rod_second_moment_of_area"),
-    "E_rod": ("E_rod", "rod_youngs_modulus", "youngs_modulus_rod"),
-    "g": ("g", "gravity", "gravitational_acceleration"),
-    "density": ("core_density", "density", "rho_core"),
+    "L0": ("L0", "subsegment_length"),
+    "m_bdy": ("m_bdy", "disk_mass", "mass"),
+    "I_bdy_xx": ("I_bdy_xx", "disk_inertia_radial", "inertia_radial"),
+    "I_bdy_zz": ("I_bdy_zz", "disk_inertia_axial", "inertia_axial"),
+    "J_xx_core": ("J_xx_core", "core_second_moment"),
+    "J_zz_core": ("J_zz_core", "core_polar_moment"),
+    "E_core": ("E_core", "core_youngs_modulus"),
+    "G_core": ("G_core", "core_shear_modulus"),
+    "EI_core": ("EI_core",),
+    "GJ_core": ("GJ_core",),
+    "J_xx_rod": ("J_xx_rod", "rod_second_moment"),
+    "E_rod": ("E_rod", "rod_youngs_modulus"),
+    "EI_rod": ("EI_rod",),
+    "rod_end_disks": ("rod_end_disks", "element_end_disks"),
+    "g": ("g", "gravity"),
+    "density": ("core_density",),
 }
 
+_REQUIRED = object()
 
-def _lookup(params: Any, key: str, default: Any = None) -> Any:
-    """Value of a table entry from a mapping or an attribute object, by alias."""
+
+def _lookup(params: Any, key: str, default: Any = _REQUIRED) -> Any:
+    """Value of a quantity from a mapping or an attribute object, by alias."""
     for name in _ALIASES[key]:
         if isinstance(params, Mapping):
             if name in params:
                 return params[name]
         elif hasattr(params, name):
             return getattr(params, name)
-    if default is None:
+    if default is _REQUIRED:
         raise KeyError(f"continuum parameters lack '{key}' (any of {_ALIASES[key]})")
     return default
 
@@ -176,35 +190,50 @@ def _diameter(second_moment_of_area: float) -> float:
     return float((64.0 * second_moment_of_area / np.pi) ** 0.25)
 
 
-def reference_model(params: Any, n_disks: int = 8) -> RodReferenceModel:
-    """Reference rod of a prototype from its table parameters.
+def _core_constants(params: Any) -> tuple[float, float, float, float, float]:
+    """E, G, J_xx, J_zz and density of the core from any accepted parameter set."""
+    e_core = float(_lookup(params, "E_core", SPRING_STEEL_YOUNGS_MODULUS))
+    g_core = float(_lookup(params, "G_core", SPRING_STEEL_SHEAR_MODULUS))
+    j_core = _lookup(params, "J_xx_core", None)
+    j_core = float(_lookup(params, "EI_core")) / e_core if j_core is None else float(j_core)
+    j_polar = _lookup(params, "J_zz_core", None)
+    if j_polar is None:  # the lumped rod model sets GJ_core = 0 (twist neglected)
+        gj = float(_lookup(params, "GJ_core", 0.0))
+        j_polar = gj / g_core if gj > 0.0 else 2.0 * j_core
+    rho = float(_lookup(params, "density", SPRING_STEEL_DENSITY))
+    return e_core, g_core, j_core, float(j_polar), rho
 
-    ``params`` is a mapping or an object with attributes holding SI values
-    named as in Tables 4.1/4.3 (``m_bdy``, ``I_bdy_xx``, ``I_bdy_zz``, ``L0``,
-    ``J_xx_core``, ``J_zz_core``, ``E_core``, ``G_core``, ``g``; optional
-    ``J_xx_rod``/``E_rod`` make it the rod-driven robot, optional
-    ``core_density`` overrides :data:`SPRING_STEEL_DENSITY`).  Body values may
-    be scalar, per segment (2) or per disk (8).
+
+def reference_model(params: Any, n_disks: int = 8) -> RodReferenceModel:
+    """Reference rod of a prototype from its parameters (SI values).
+
+    ``params`` may be a mapping or an attribute object using the tables'
+    symbols (``m_bdy, I_bdy_xx, I_bdy_zz, L0, J_xx_core, J_zz_core, E_core,
+    G_core, g`` and, for the rod-driven robot, ``J_xx_rod, E_rod``), the keys
+    of ``ros_ws/config/continuum_*.yaml`` in SI, or the lumped model's
+    ``ContinuumModel``.  Body values may be scalar, per segment (2) or per
+    disk (8).  Actuation rods are present when their rigidity is non-zero;
+    they end at ``rod_end_disks`` (default :data:`ROD_TERMINATION_DISKS`).
+    Optional ``core_density`` overrides :data:`SPRING_STEEL_DENSITY`.
     """
     L0 = float(_lookup(params, "L0"))
-    j_core = float(_lookup(params, "J_xx_core"))
-    e_core = float(_lookup(params, "E_core"))
-    g_core = float(_lookup(params, "G_core"))
-    j_polar = float(_lookup(params, "J_zz_core", 2.0 * j_core))
-    rho = float(_lookup(params, "density", SPRING_STEEL_DENSITY))
+    e_core, g_core, j_core, j_polar, rho = _core_constants(params)
     d_core = _diameter(j_core)
     area_core = np.pi * d_core**2 / 4.0
 
+    e_rod = float(_lookup(params, "E_rod", e_core))
+    ei_rod = _lookup(params, "EI_rod", None)
+    ei_rod = e_rod * float(_lookup(params, "J_xx_rod", 0.0)) if ei_rod is None else float(ei_rod)
     rods = np.zeros(n_disks)
-    e_rod = float(_lookup(params, "E_rod", 0.0) or 0.0)
-    j_rod = float(_lookup(params, "J_xx_rod", 0.0) or 0.0)
-    if e_rod > 0.0 and j_rod > 0.0:
-        subsegment = np.arange(1, n_disks + 1)
-        rods = np.array([np.sum(np.asarray(ROD_TERMINATION_DISKS) >= i) for i in subsegment], float)
-    area_rod = np.pi * _diameter(j_rod) ** 2 / 4.0 if j_rod > 0.0 else 0.0
+    area_rod = 0.0
+    if ei_rod > 0.0:
+        ends = np.asarray(_lookup(params, "rod_end_disks", ROD_TERMINATION_DISKS), float)
+        rods = np.array([np.sum(ends >= i) for i in range(1, n_disks + 1)], float)
+        area_rod = np.pi * _diameter(ei_rod / e_rod) ** 2 / 4.0
 
-    bending = e_core * j_core + rods * e_rod * j_rod
-    torsion = g_core * j_polar + rods * g_core * 2.0 * j_rod  # rods taken as the core's steel
+    bending = e_core * j_core + rods * ei_rod
+    # twist: each rod about its own axis, taken as the core's steel (text: twist neglected)
+    torsion = g_core * j_polar + rods * g_core * 2.0 * ei_rod / e_rod
     line_density = rho * (area_core + rods * area_rod)
 
     m_body = _per_disk(_lookup(params, "m_bdy"), n_disks)
@@ -228,19 +257,16 @@ def reference_model(params: Any, n_disks: int = 8) -> RodReferenceModel:
 def bare_cantilever(params: Any, n_subsegments: int = 8,
                     tip_mass: float = 0.0) -> RodReferenceModel:
     """The prototype's core alone (no disks), optionally with a tip point mass."""
-    j_core = float(_lookup(params, "J_xx_core"))
+    e_core, g_core, j_core, j_polar, rho = _core_constants(params)
     d_core = _diameter(j_core)
-    rho = float(_lookup(params, "density", SPRING_STEEL_DENSITY))
     n = n_subsegments
     point_mass = np.zeros(n)
     point_mass[-1] = tip_mass
     return RodReferenceModel(
         subsegment_length=float(_lookup(params, "L0")), core_diameter=d_core,
-        youngs_modulus=float(_lookup(params, "E_core")),
-        shear_modulus=float(_lookup(params, "G_core")), density=rho,
-        bending_stiffness=np.full(n, float(_lookup(params, "E_core")) * j_core),
-        torsional_stiffness=np.full(n, float(_lookup(params, "G_core"))
-                                    * float(_lookup(params, "J_zz_core", 2.0 * j_core))),
+        youngs_modulus=e_core, shear_modulus=g_core, density=rho,
+        bending_stiffness=np.full(n, e_core * j_core),
+        torsional_stiffness=np.full(n, g_core * j_polar),
         line_density=np.full(n, rho * np.pi * d_core**2 / 4.0), point_mass=point_mass,
         point_inertia_radial=np.zeros(n), point_inertia_axial=np.zeros(n),
         gravity=np.array([-float(_lookup(params, "g")), 0.0, 0.0]))
