@@ -16,51 +16,32 @@ joint vector of Eq. 7.1 is p_SJ = -s_j r_sn e_m.  (Eq. 7.6 prints p_SJ with
 the opposite sign; taken literally the zero-angle length would be
 sqrt(4 r_sn^2 + L_sn^2) and Eqs. 7.10-7.11 would not follow.)
 
-Functions here are vectorised over joints / workspace samples.
+The per-joint mathematics is compiled once (numba) and shared by the real-time
+estimator and the workspace analyses; the public functions broadcast over arrays.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
+from tail_dynamics.usrt.kinematics import relative_rotation  # R_Y(phi) R_X(theta), Eq. 6.43
 
 from ..config import UsrtSensorParameters
 
 N_JOINTS = 6
-_C45 = np.sqrt(0.5)
+C45 = np.sqrt(0.5)
 # Sensor axes e_m in the disk frame: R_Z(-45 deg) x and R_Z(-45 deg) y (Fig. 7.1).
-SENSOR_AXES = np.array([[_C45, -_C45, 0.0], [_C45, _C45, 0.0]])
-_MASK_Y = np.outer([1.0, 0.0, 1.0], [1.0, 0.0, 1.0])
-_MASK_X = np.outer([0.0, 1.0, 1.0], [0.0, 1.0, 1.0])
-
-
-def rot_x(a):
-    """R_X(a), stacked over the shape of ``a``."""
-    a = np.asarray(a, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
-
-
-def rot_y(a):
-    """R_Y(a), stacked over the shape of ``a``."""
-    a = np.asarray(a, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+SENSOR_AXES = np.array([[C45, -C45, 0.0], [C45, C45, 0.0]])
+#: Joint-angle methods of the compiled kernels.
+EXACT, ANALYTIC, LINEAR = 0, 1, 2
+NEWTON_STEPS = 3
 
 
 def rot_z(a):
-    """R_Z(a), stacked over the shape of ``a``."""
-    a = np.asarray(a, dtype=float)
+    """R_Z(a) (a scalar angle)."""
     c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
-
-
-def joint_rotation(phi, theta):
-    """R_(j-1)j = R_Y(phi) R_X(theta) (Eq. 6.43)."""
-    return rot_y(phi) @ rot_x(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def joint_side(j):
@@ -91,42 +72,183 @@ class UsrtSensorGeometry:
     k_theta: float
 
 
-def _mounts(radius, length, side):
-    """(p_SJ in frame j-1, p_JS in frame j) for m = 1, 2, shape (..., 2, 3) (Eqs. 7.1-7.2 under Eq. 7.5)."""
-    side = np.asarray(side, dtype=float)[..., None, None]
-    base = side * radius * SENSOR_AXES
-    return -base, base + length * np.array([0.0, 0.0, 1.0])
+# ---- compiled per-joint kernels (one implementation, used by the loop and by the workspace analyses)
+
+@njit(cache=True)
+def _distances(r, length, side, phi, theta):
+    """(d_1, d_2) of one joint, Eqs. 7.1-7.4 with the mounts of Eq. 7.5."""
+    rot = relative_rotation(phi, theta)
+    out = np.empty(2)
+    for m in range(2):
+        off = side * r * SENSOR_AXES[m]
+        tip = np.array([off[0], off[1], length])
+        p = rot @ tip - off
+        out[m] = np.sqrt(p[0] ** 2 + p[1] ** 2 + p[2] ** 2)
+    return out
 
 
-def sensor_vectors(radius, length, phi, theta, side):
-    """p_j,m,sn in frame j-1 (Eq. 7.3), shape (..., 2, 3)."""
-    p_sj, p_js = _mounts(radius, length, side)
-    rot = joint_rotation(phi, theta)
-    return p_sj + np.einsum("...ab,...mb->...ma", rot, p_js)
+@njit(cache=True)
+def _offset_angle(c, r, arm):
+    """x in (-90, 90) deg with -2 r^2 cos x + 2 r a sin x = c, i.e. 2 r sqrt(r^2 + a^2) sin(x - atan2(r, a)) = c."""
+    ratio = c / (2 * r * np.sqrt(r * r + arm * arm))
+    if not abs(ratio) <= 1.0:
+        return np.nan
+    x = np.arctan2(r, arm) + np.arcsin(ratio)
+    return x if abs(x) < np.pi / 2 else np.nan
+
+
+@njit(cache=True)
+def _analytic(r, length, side, d1, d2):
+    """Analytic inverse, Eqs. 7.10-7.12: gamma from sensor 2, rho from sensor 1, then the joint z-axis."""
+    base = 2 * r * r + length * length
+    gamma = side * _offset_angle(d2 * d2 - base, r, length)
+    rho = -side * _offset_angle(d1 * d1 - base, r, length * np.cos(gamma))
+    vx, vy, vz = np.cos(gamma) * np.sin(rho), -np.sin(gamma), np.cos(gamma) * np.cos(rho)
+    # R_Z(-45 deg) from the sensor frame to the disk frame (Eq. 7.12)
+    zx, zy = C45 * (vx + vy), C45 * (vy - vx)
+    return np.arctan2(zx, vz), -np.arcsin(min(1.0, max(-1.0, zy)))
+
+
+@njit(cache=True)
+def _exact(r, length, side, d1, d2, iterations):
+    """Eqs. 7.1-7.4 solved exactly: Newton steps from the analytic inverse, J = p . (dR/dangle) tip / d."""
+    phi, theta = _analytic(r, length, side, d1, d2)
+    if not (np.isfinite(phi) and np.isfinite(theta)):
+        return np.nan, np.nan
+    for _ in range(iterations):
+        cp, sp, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
+        j00 = j01 = j10 = j11 = r0 = r1 = 0.0
+        for m in range(2):
+            ox, oy = side * r * SENSOR_AXES[m, 0], side * r * SENSOR_AXES[m, 1]
+            # p = R tip - off with R = R_Y(phi) R_X(theta), tip = (ox, oy, L_sn)
+            px = cp * ox + sp * (st * oy + ct * length) - ox
+            py = ct * oy - st * length - oy
+            pz = -sp * ox + cp * (st * oy + ct * length)
+            d = np.sqrt(px * px + py * py + pz * pz)
+            # d/dphi (R tip) and d/dtheta (R tip)
+            ax, az = -sp * ox + cp * (st * oy + ct * length), -cp * ox - sp * (st * oy + ct * length)
+            bx, by, bz = sp * (ct * oy - st * length), -st * oy - ct * length, cp * (ct * oy - st * length)
+            ja, jb = (px * ax + pz * az) / d, (px * bx + py * by + pz * bz) / d
+            res = (d1 if m == 0 else d2) - d
+            if m == 0:
+                j00, j01, r0 = ja, jb, res
+            else:
+                j10, j11, r1 = ja, jb, res
+        det = j00 * j11 - j01 * j10
+        phi += (j11 * r0 - j01 * r1) / det
+        theta += (j00 * r1 - j10 * r0) / det
+    return phi, theta
+
+
+@njit(cache=True)
+def _rates(phi, theta, w_prev, w_next, simplified):
+    """(phi_dot, theta_dot) of one joint from two link gyros: Eqs. 7.13-7.15, or Eq. 7.20."""
+    if simplified:
+        phi_dot = w_next[1] * np.cos(theta) - w_prev[1] - w_next[2] * np.sin(theta)
+        theta_dot = w_next[0] - w_prev[0] * np.cos(phi) + w_prev[2] * np.sin(phi)
+        return phi_dot, theta_dot
+    w_rel = relative_rotation(phi, theta) @ w_next - w_prev              # Eq. 7.13
+    # rho_j = y and gamma_j = R_(j-1)j x = (cos phi, 0, -sin phi) in frame j-1 (Eqs. 6.45-6.46)
+    return w_rel[1], np.cos(phi) * w_rel[0] - np.sin(phi) * w_rel[2]    # Eqs. 7.14-7.15
+
+
+@njit(cache=True)
+def _angles(method, r, length, k_phi, k_theta, side, d1, d2):
+    if method == EXACT:
+        return _exact(r, length, side, d1, d2, NEWTON_STEPS)
+    if method == ANALYTIC:
+        return _analytic(r, length, side, d1, d2)
+    # Eq. 7.17 with the coefficients of side s_j
+    return (d1 + d2 - 2 * length) / (2 * side * k_phi), (d1 - d2) / (2 * side * k_theta)
+
+
+@njit(cache=True)
+def _map_angles(method, r, length, k_phi, k_theta, side, d1, d2):
+    n = d1.size
+    phi, theta = np.empty(n), np.empty(n)
+    for i in range(n):
+        phi[i], theta[i] = _angles(method, r, length, k_phi, k_theta, side[i], d1[i], d2[i])
+    return phi, theta
+
+
+@njit(cache=True)
+def _map_distances(r, length, side, phi, theta):
+    out = np.empty((phi.size, 2))
+    for i in range(phi.size):
+        out[i] = _distances(r, length, side[i], phi[i], theta[i])
+    return out
+
+
+@njit(cache=True)
+def _map_rates(phi, theta, w_prev, w_next, simplified):
+    n = phi.size
+    pd, td = np.empty(n), np.empty(n)
+    for i in range(n):
+        pd[i], td[i] = _rates(phi[i], theta[i], w_prev[i], w_next[i], simplified)
+    return pd, td
+
+
+@njit(cache=True)
+def estimate_joints(method, simplified, r, length, k_phi, k_theta, bend_max, distances, gyros, held):
+    """One frame of the USRT estimator for all six joints (compiled).
+
+    distances (12,), gyros (7, 3), held (12,) last good q.  Returns q, qd,
+    angle_ok (6,), rate_ok (6,), any_nan, any_unreachable.  A joint's angles are
+    rejected when a distance is not finite, the pair has no solution, or the
+    bend exceeds ``bend_max``; they then come from ``held`` (also for its rate).
+    """
+    q, qd = np.empty(12), np.empty(12)
+    angle_ok, rate_ok = np.zeros(6, np.bool_), np.zeros(6, np.bool_)
+    any_nan, unreachable = False, False
+    gyro_ok = np.empty(7, np.bool_)
+    for i in range(7):
+        gyro_ok[i] = np.isfinite(gyros[i, 0]) and np.isfinite(gyros[i, 1]) and np.isfinite(gyros[i, 2])
+        any_nan |= not gyro_ok[i]
+    for j in range(6):
+        side = 1.0 if (j + 1) % 2 == 0 else -1.0
+        d1, d2 = distances[2 * j], distances[2 * j + 1]
+        phi, theta = held[j], held[6 + j]
+        if np.isfinite(d1) and np.isfinite(d2):
+            a, b = _angles(method, r, length, k_phi, k_theta, side, d1, d2)
+            if np.isfinite(a) and np.isfinite(b) and np.arccos(min(1.0, np.cos(a) * np.cos(b))) <= bend_max:
+                phi, theta = a, b
+                angle_ok[j] = True
+            else:
+                unreachable = True
+        else:
+            any_nan = True
+        q[j], q[6 + j] = phi, theta
+        qd[j], qd[6 + j] = 0.0, 0.0
+        if gyro_ok[j] and gyro_ok[j + 1]:
+            qd[j], qd[6 + j] = _rates(phi, theta, gyros[j], gyros[j + 1], simplified)
+            rate_ok[j] = True
+    return q, qd, angle_ok, rate_ok, any_nan, unreachable
+
+
+# ---- array front ends (broadcasting), for analyses, tests and the sensor model
+
+def _flat(*arrays):
+    b = np.broadcast_arrays(*[np.asarray(a, dtype=float) for a in arrays])
+    return b[0].shape, [np.ascontiguousarray(x).ravel() for x in b]
 
 
 def distances_from_angles(radius, length, phi, theta, side):
-    """d_j,m,sn = ||p_j,m,sn|| (Eqs. 7.3-7.4), shape (..., 2)."""
-    return np.linalg.norm(sensor_vectors(radius, length, phi, theta, side), axis=-1)
+    """d_j,m,sn = ||p_j,m,sn|| (Eqs. 7.1-7.4), shape (..., 2)."""
+    shape, (phi, theta, side) = _flat(phi, theta, side)
+    return _map_distances(radius, length, side, phi, theta).reshape(shape + (2,))
 
 
 def sensor_distances(geometry: UsrtSensorGeometry, q) -> np.ndarray:
     """The 12 distances of a frame for the state q = (phi_1..6, theta_1..6), joint-major order."""
     q = np.asarray(q, dtype=float)
-    j = np.arange(1, N_JOINTS + 1)
-    return distances_from_angles(geometry.radius, geometry.length, q[:6], q[6:], joint_side(j)).reshape(12)
+    side = joint_side(np.arange(1, N_JOINTS + 1))
+    return distances_from_angles(geometry.radius, geometry.length, q[:6], q[6:], side).reshape(12)
 
 
-def _solve_offset_angle(c, radius, arm):
-    """x in (-90, 90) deg with -2 r^2 cos x + 2 r a sin x = c; NaN where no solution.
-
-    The left side is 2 r sqrt(r^2 + a^2) sin(x - delta), delta = atan2(r, a).
-    """
-    amp = 2 * radius * np.sqrt(radius**2 + arm**2)
-    ratio = c / amp
-    x = np.arctan2(radius, arm) + np.arcsin(np.clip(ratio, -1.0, 1.0))
-    ok = (np.abs(ratio) <= 1.0) & (np.abs(x) < np.pi / 2)
-    return np.where(ok, x, np.nan)
+def _invert(method, radius, length, k_phi, k_theta, d1, d2, side):
+    shape, (d1, d2, side) = _flat(d1, d2, side)
+    phi, theta = _map_angles(method, radius, length, k_phi, k_theta, side, d1, d2)
+    return phi.reshape(shape), theta.reshape(shape)
 
 
 def angles_analytic(radius, length, d1, d2, side):
@@ -139,41 +261,12 @@ def angles_analytic(radius, length, d1, d2, side):
     matches the joint's z-axis but not its (second-order) twist, so this is
     exact only to second order in the angles; see :func:`angles_exact`.
     """
-    side = np.asarray(side, dtype=float)
-    base = 2 * radius**2 + length**2
-    gamma = side * _solve_offset_angle(np.asarray(d2) ** 2 - base, radius, length)
-    rho = -side * _solve_offset_angle(np.asarray(d1) ** 2 - base, radius, length * np.cos(gamma))
-    v_s = np.stack([np.cos(gamma) * np.sin(rho), -np.sin(gamma), np.cos(gamma) * np.cos(rho)], -1)
-    v = v_s @ rot_z(-np.pi / 4).T
-    theta = -np.arcsin(np.clip(v[..., 1], -1.0, 1.0))
-    phi = np.arctan2(v[..., 0], v[..., 2])
-    return phi, theta
+    return _invert(ANALYTIC, radius, length, 1.0, 1.0, d1, d2, side)
 
 
-def angles_exact(radius, length, d1, d2, side, iterations: int = 3):
-    """(phi_j, theta_j) solving Eqs. 7.1-7.4 exactly: the analytic inverse refined by Newton steps.
-
-    The Jacobian of d_m is p_m . (dR/dangle) p_JS,m / d_m.  NaN where the
-    analytic start is NaN.
-    """
-    phi, theta = angles_analytic(radius, length, d1, d2, side)
-    d_meas = np.stack([d1, d2], -1)
-    p_sj, p_js = _mounts(radius, length, side)
-    for _ in range(iterations):
-        ry, rx = rot_y(phi), rot_x(theta)
-        # d/da R_Y(a) = R_Y(a + pi/2) with the y row/column zeroed; likewise for R_X.
-        dry = rot_y(phi + np.pi / 2) * _MASK_Y
-        drx = rot_x(theta + np.pi / 2) * _MASK_X
-        tip = np.einsum("...ab,...mb->...ma", ry @ rx, p_js)
-        p = p_sj + tip
-        d = np.linalg.norm(p, axis=-1)
-        jac_phi = np.einsum("...ma,...ab,...mb->...m", p, dry @ rx, p_js) / d
-        jac_theta = np.einsum("...ma,...ab,...mb->...m", p, ry @ drx, p_js) / d
-        r = d_meas - d
-        det = jac_phi[..., 0] * jac_theta[..., 1] - jac_phi[..., 1] * jac_theta[..., 0]
-        phi = phi + (jac_theta[..., 1] * r[..., 0] - jac_theta[..., 0] * r[..., 1]) / det
-        theta = theta + (jac_phi[..., 0] * r[..., 1] - jac_phi[..., 1] * r[..., 0]) / det
-    return phi, theta
+def angles_exact(radius, length, d1, d2, side):
+    """(phi_j, theta_j) solving Eqs. 7.1-7.4 exactly: the analytic inverse refined by Newton steps."""
+    return _invert(EXACT, radius, length, 1.0, 1.0, d1, d2, side)
 
 
 def linear_coefficients(geometry: UsrtSensorGeometry, side):
@@ -184,9 +277,28 @@ def linear_coefficients(geometry: UsrtSensorGeometry, side):
 
 def angles_linear(geometry: UsrtSensorGeometry, d1, d2, side):
     """(phi_j, theta_j) from the embedded linear form, Eq. 7.17."""
-    k_phi, k_theta = linear_coefficients(geometry, side)
-    d1, d2 = np.asarray(d1), np.asarray(d2)
-    return (d1 + d2 - 2 * geometry.length) / (2 * k_phi), (d1 - d2) / (2 * k_theta)
+    return _invert(LINEAR, geometry.radius, geometry.length, geometry.k_phi, geometry.k_theta, d1, d2, side)
+
+
+def joint_rates_full(phi, theta, gyro_prev, gyro_next):
+    """(phi_dot_j, theta_dot_j) = (rho_j . omega_rel, gamma_j . omega_rel) (Eqs. 7.13-7.15).
+
+    In frame j-1, rho_j = y (Eq. 6.45) and gamma_j = R_(j-1)j x = R_Y(phi) x (Eq. 6.46).
+    """
+    return _rates_front(phi, theta, gyro_prev, gyro_next, False)
+
+
+def joint_rates_simplified(phi, theta, gyro_prev, gyro_next):
+    """(phi_dot_j, theta_dot_j) from the component form of Eq. 7.20."""
+    return _rates_front(phi, theta, gyro_prev, gyro_next, True)
+
+
+def _rates_front(phi, theta, gyro_prev, gyro_next, simplified):
+    shape, (phi, theta) = _flat(phi, theta)
+    w_prev = np.ascontiguousarray(np.broadcast_to(gyro_prev, shape + (3,)), dtype=float).reshape(-1, 3)
+    w_next = np.ascontiguousarray(np.broadcast_to(gyro_next, shape + (3,)), dtype=float).reshape(-1, 3)
+    pd, td = _map_rates(phi, theta, w_prev, w_next, simplified)
+    return pd.reshape(shape), td.reshape(shape)
 
 
 def workspace_grid(beta_lim: float, step: float):
@@ -207,7 +319,7 @@ def fit_linear_coefficients(radius, length, beta_lim, step=np.radians(0.5)):
     coefficients and K_phi = (A_11 + A_21)/2, K_theta = (A_12 - A_22)/2.
     """
     phi = np.arange(-beta_lim, beta_lim + 0.5 * step, step)
-    d = distances_from_angles(radius, length, phi, np.zeros_like(phi), 1.0) - length
+    d = distances_from_angles(radius, length, phi, 0.0, 1.0) - length
     a_phi = phi @ d / (phi @ phi)
     gp, gt = workspace_grid(beta_lim, step)
     rest = distances_from_angles(radius, length, gp, gt, 1.0) - length - gp[:, None] * a_phi
@@ -219,31 +331,8 @@ def fit_linear_coefficients(radius, length, beta_lim, step=np.radians(0.5)):
 def sensor_geometry(params: UsrtSensorParameters, beta_lim: float) -> UsrtSensorGeometry:
     """Geometry from the sensor parameters and the joint limit beta_lim, with K_phi, K_theta fitted."""
     fit = fit_linear_coefficients(params.sensor_radius, params.sensor_length, beta_lim)
-    return UsrtSensorGeometry(params.sensor_radius, params.sensor_length, beta_lim,
+    return UsrtSensorGeometry(params.sensor_radius, params.sensor_length, float(beta_lim),
                               params.workspace_margin, float(fit["k_phi"]), float(fit["k_theta"]))
-
-
-def relative_angular_velocity(phi, gyro_prev, gyro_next, theta):
-    """omega_(j-1)j in frame j-1 = R_(j-1)j omega_j^j - omega_(j-1)^(j-1) (Eq. 7.13)."""
-    rot = joint_rotation(phi, theta)
-    return np.einsum("...ab,...b->...a", rot, gyro_next) - gyro_prev
-
-
-def joint_rates_full(phi, theta, gyro_prev, gyro_next):
-    """(phi_dot_j, theta_dot_j) = (rho_j . omega_rel, gamma_j . omega_rel) (Eqs. 7.13-7.15).
-
-    In frame j-1, rho_j = y (Eq. 6.45) and gamma_j = R_(j-1)j x = R_Y(phi) x (Eq. 6.46).
-    """
-    w = relative_angular_velocity(phi, gyro_prev, gyro_next, theta)
-    gamma = np.stack([np.cos(phi), np.zeros_like(phi), -np.sin(phi)], -1)
-    return w[..., 1], np.einsum("...a,...a->...", gamma, w)
-
-
-def joint_rates_simplified(phi, theta, gyro_prev, gyro_next):
-    """(phi_dot_j, theta_dot_j) from the component form of Eq. 7.20."""
-    phi_dot = gyro_next[..., 1] * np.cos(theta) - gyro_prev[..., 1] - gyro_next[..., 2] * np.sin(theta)
-    theta_dot = gyro_next[..., 0] - gyro_prev[..., 0] * np.cos(phi) + gyro_prev[..., 2] * np.sin(phi)
-    return phi_dot, theta_dot
 
 
 def linearization_error_map(geometry: UsrtSensorGeometry, step=np.radians(0.5)) -> dict:
