@@ -39,6 +39,8 @@ UNITS: dict[str, dict[str, float]] = {
     "acceleration": {"m/s^2": 1.0},
     "angular_velocity": {"rad/s": 1.0, "deg/s": np.pi / 180.0, "rpm": 2.0 * np.pi / 60.0},
     "voltage": {"V": 1.0, "mV": 1e-3},
+    "inverse_time": {"1/s": 1.0},
+    "inverse_time_squared": {"1/s^2": 1.0},
     "second_moment_area": {"m^4": 1.0, "mm^4": 1e-12},
     "velocity": {"m/s": 1.0, "mm/s": 1e-3},
     "damping_bending": {"N m^2 s": 1.0},
