@@ -42,6 +42,41 @@ USRT_SENSOR_SCHEMA = {
 }
 
 
+R3RT_CONTROL_SCHEMA = {
+    "K0": Spec("inverse_time_squared", (3,), positive=True, doc="position gains (Eq. 7.34)"),
+    "K1": Spec("inverse_time", (3,), positive=True, doc="velocity gains (Eq. 7.34)"),
+    "control_period": Spec("time", positive=True, doc="inner-loop period"),
+}
+
+USRT_CONTROL_SCHEMA = {
+    "K0": Spec("inverse_time_squared", (4,), positive=True, doc="position gains on z (Eq. 7.45)"),
+    "K1": Spec("inverse_time", (4,), positive=True, doc="velocity gains on z (Eq. 7.45)"),
+    "T_min": Spec("force", positive=True, doc="minimum cable tension (Eq. 6.39)"),
+    "T_max": Spec("force", positive=True, doc="largest cable tension a command may hold"),
+    "control_period": Spec("time", positive=True, doc="inner-loop period"),
+}
+
+
+@dataclass(frozen=True)
+class R3rtControlParameters:
+    """Feedback-linearization gains of Eq. 7.34 (diagonal K0 [1/s^2], K1 [1/s]) and loop period [s]."""
+
+    K0: tuple
+    K1: tuple
+    control_period: float
+
+
+@dataclass(frozen=True)
+class UsrtControlParameters:
+    """Gains of Eq. 7.45 on z, tension bounds [N] and loop period [s]."""
+
+    K0: tuple
+    K1: tuple
+    T_min: float
+    T_max: float
+    control_period: float
+
+
 @dataclass(frozen=True)
 class R3rtSensorParameters:
     """R3RT encoders and ESCON speed outputs (section 7.1.1), SI units."""
@@ -95,3 +130,14 @@ def load_sensor_parameters(path: str | Path | None = None):
     r3rt = parse_parameters(raw["r3rt"], R3RT_SENSOR_SCHEMA, f"{path} [r3rt]")
     usrt = parse_parameters(raw["usrt"], USRT_SENSOR_SCHEMA, f"{path} [usrt]")
     return R3rtSensorParameters(**_frozen(r3rt)), UsrtSensorParameters(**_frozen(usrt))
+
+
+def load_control_parameters(path: str | Path | None = None):
+    """Read ``control.yaml``; return ``(R3rtControlParameters, UsrtControlParameters)``."""
+    path = Path(path) if path is not None else config_dir() / "control.yaml"
+    raw = _sections(path, ("r3rt", "usrt"))
+    r3rt = parse_parameters(raw["r3rt"], R3RT_CONTROL_SCHEMA, f"{path} [r3rt]")
+    usrt = parse_parameters(raw["usrt"], USRT_CONTROL_SCHEMA, f"{path} [usrt]")
+    if not usrt["T_max"] > usrt["T_min"]:
+        raise ParameterError(f"{path} [usrt]: parameter 'T_max' must exceed 'T_min'")
+    return R3rtControlParameters(**_frozen(r3rt)), UsrtControlParameters(**_frozen(usrt))

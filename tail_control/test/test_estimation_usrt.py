@@ -1,7 +1,7 @@
 """USRT displacement-sensor kinematics, inverse, linear embedded form and gyro rates (section 7.1.2)."""
 import numpy as np
 import pytest
-from tail_dynamics.usrt.kinematics import relative_rotation
+from tail_dynamics.usrt import link_kinematics, load_usrt
 
 from tail_control.config import load_sensor_parameters
 from tail_control.estimation import usrt_sensors as us
@@ -16,7 +16,6 @@ R, L = GEOM.radius, GEOM.length
 
 
 def _usrt():
-    from tail_dynamics.usrt import link_kinematics, load_usrt
     return load_usrt(), link_kinematics
 
 
@@ -39,6 +38,7 @@ def test_forward_kinematics_matches_sensor_endpoints_on_the_model_chain():
         kin = link_kinematics(model, q)
         d = us.sensor_distances(GEOM, q).reshape(6, 2)
         for j in range(1, 7):
+            np.testing.assert_allclose(us.relative_rotation(q[j - 1], q[5 + j]), kin.R_rel[j - 1], atol=1e-15)
             s = (-1) ** j
             for m in range(2):
                 offset = s * R * us.SENSOR_AXES[m]
@@ -51,7 +51,7 @@ def test_zero_angle_length_and_closed_forms_7_10_7_11():
     np.testing.assert_allclose(us.sensor_distances(GEOM, np.zeros(12)), L, atol=1e-15)
     # A rotation that is exactly R_Y(rho) R_X(gamma) in the sensor frame (Eq. 7.8) gives Eqs. 7.10-7.11.
     rho, gamma = np.radians(17.0), np.radians(-11.0)
-    rot_s = relative_rotation(rho, gamma)
+    rot_s = us.relative_rotation(rho, gamma)
     a = np.array([[-R, 0, 0], [0, -R, 0]])           # base -> joint, frame j-1,S (s_j = +1)
     b = np.array([[R, 0, L], [0, R, L]])              # joint -> tip, frame j,S
     d = np.linalg.norm(a + b @ rot_s.T, axis=1)
@@ -60,8 +60,8 @@ def test_zero_angle_length_and_closed_forms_7_10_7_11():
     np.testing.assert_allclose(d**2, [d1_sq, d2_sq], rtol=1e-14)
     # ... and the analytic inverse recovers the z-axis of that rotation (Eq. 7.12).
     phi, theta = us.angles_analytic(R, L, d[0], d[1], 1.0)
-    z_joint = relative_rotation(phi, theta) @ [0, 0, 1.0]
-    np.testing.assert_allclose(z_joint, us.rot_z(-np.pi / 4) @ rot_s @ [0, 0, 1.0], atol=1e-13)
+    z_joint = us.relative_rotation(float(phi), float(theta)) @ np.array([0, 0, 1.0])
+    np.testing.assert_allclose(z_joint, us.rot_z(-np.pi / 4) @ rot_s @ np.array([0, 0, 1.0]), atol=1e-13)
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])

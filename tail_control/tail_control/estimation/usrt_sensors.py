@@ -25,9 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from tail_dynamics.usrt.kinematics import relative_rotation  # R_Y(phi) R_X(theta), Eq. 6.43
+from tail_dynamics.usrt import link_kinematics
 
 from ..config import UsrtSensorParameters
+from .frames import UsrtSensorFrame
 
 N_JOINTS = 6
 C45 = np.sqrt(0.5)
@@ -73,6 +74,13 @@ class UsrtSensorGeometry:
 
 
 # ---- compiled per-joint kernels (one implementation, used by the loop and by the workspace analyses)
+
+@njit(cache=True)
+def relative_rotation(phi, theta):
+    """R_(j-1)j = R_Y(phi) R_X(theta) (Eq. 6.43; checked against the model's link_kinematics in the tests)."""
+    cp, sp, ct, st = np.cos(phi), np.sin(phi), np.cos(theta), np.sin(theta)
+    return np.array([[cp, sp * st, sp * ct], [0.0, ct, -st], [-sp, cp * st, cp * ct]])
+
 
 @njit(cache=True)
 def _distances(r, length, side, phi, theta):
@@ -361,8 +369,6 @@ def link_gyro_rates(model, q, qd, base_rate=(0.0, 0.0, 0.0)) -> np.ndarray:
     orientations from the USRT model's ``link_kinematics``; ``base_rate`` is
     omega_0 (zero on a fixed mount).
     """
-    from tail_dynamics.usrt import link_kinematics
-
     kin = link_kinematics(model, q)
     qd = np.asarray(qd, dtype=float)
     steps = qd[:N_JOINTS, None] * kin.rho + qd[N_JOINTS:, None] * kin.gamma
@@ -374,8 +380,6 @@ def sensor_frame(model, geometry: UsrtSensorGeometry, params: UsrtSensorParamete
                  stamp: float, sequence: int, rng: np.random.Generator | None = None):
     """The frame the MCU would send for the true state: exact distances (Eqs. 7.1-7.4) and gyro rates,
     with Gaussian noise of std ``distance_noise`` / ``gyro_noise`` when ``rng`` is given."""
-    from .frames import UsrtSensorFrame
-
     d = sensor_distances(geometry, q)
     w = link_gyro_rates(model, q, qd)
     if rng is not None:

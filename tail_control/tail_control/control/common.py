@@ -1,0 +1,37 @@
+"""What every inner-loop step returns, with status values mirroring ``tail_msgs/msg/ControllerStatus``."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+STATUS_OK = 0                   # command computed by the control law
+STATUS_FALLBACK_INFEASIBLE = 1  # no cable set gave non-negative tensions (or tensions beyond T_max); safe command
+STATUS_FALLBACK_SINGULAR = 2    # a matrix was singular or a result not finite; safe command
+STATUS_ESTIMATE_INVALID = 3     # the state estimate carries a flag; safe command
+NO_CABLE_SET = 255              # active_cable_set when no (A, B, C, D) combination was used
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Desired position, velocity, acceleration in the reference's space (q for the R3RT, z for the USRT)."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """One inner-loop step.
+
+    u: R3RT (tau [N m], T_1, T_2 [N]) (Eq. 6.2) or USRT T_1..T_6 [N] (Eq. 6.39);
+    status: one of the STATUS_* values; active_cable_set: 0..8 or NO_CABLE_SET;
+    tracking_error: reference minus estimate, in the reference's space (the
+    message's sign; the dissertation's q~ is its negative).
+    """
+
+    u: np.ndarray
+    status: int
+    active_cable_set: int
+    tracking_error: np.ndarray

@@ -1,0 +1,63 @@
+"""R3RT inner loop: feedback linearization, Eq. 7.34, giving the closed loop of Eq. 7.35.
+
+    u = T^-1 ( M (q_dd_des - K0 q~ - K1 q~_dot) + C q_dot + g ),   q~ = q - q_des,
+
+with M, C q_dot, g and T from the R3RT model (Eq. 6.4).  With a matching
+model the error obeys q~_dd + K1 q~_dot + K0 q~ = 0 (Eq. 7.35).
+
+Safe command (status not OK): gravity hold u = T^-1 g(q) at the (held)
+estimate, no feedback; zeros if even that is not finite.
+"""
+from __future__ import annotations
+
+import numpy as np
+from tail_dynamics.r3rt import dynamics_terms, gravity_vector, transmission_matrix
+
+from ..config import R3rtControlParameters
+from ..estimation.estimate import StateEstimate
+from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_SINGULAR, STATUS_OK,
+                     ControlOutput, Reference)
+
+
+def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des) -> np.ndarray:
+    """u of Eq. 7.34 for diagonal gains K0, K1 (3-vectors); raises LinAlgError if T is singular."""
+    M, Cqd, g = dynamics_terms(model, q, qd)
+    v = qdd_des - K0 * (q - q_des) - K1 * (qd - qd_des)
+    return np.linalg.solve(transmission_matrix(model, q), M @ v + Cqd + g)
+
+
+def gravity_hold(model, q) -> np.ndarray:
+    """u = T^-1 g(q): holds the tail against gravity with no feedback (the safe command)."""
+    return np.linalg.solve(transmission_matrix(model, q), gravity_vector(model, q))
+
+
+class R3rtController:
+    """Eq. 7.34 with the model ``model`` (the controller's estimate of the plant) and gains from control.yaml."""
+
+    def __init__(self, model, params: R3rtControlParameters):
+        self.model = model
+        self.K0 = np.asarray(params.K0, dtype=float)
+        self.K1 = np.asarray(params.K1, dtype=float)
+
+    def _safe(self, q, status, error) -> ControlOutput:
+        try:
+            u = gravity_hold(self.model, q)
+        except (np.linalg.LinAlgError, ValueError):
+            u = np.zeros(3)
+        if not np.all(np.isfinite(u)):
+            u = np.zeros(3)
+        return ControlOutput(u, status, NO_CABLE_SET, error)
+
+    def step(self, estimate: StateEstimate, ref: Reference) -> ControlOutput:
+        """One control step; never raises on a bad estimate or a singular matrix."""
+        error = np.asarray(ref.position, dtype=float) - estimate.q
+        if not estimate.valid:
+            return self._safe(estimate.q, STATUS_ESTIMATE_INVALID, error)
+        try:
+            u = feedback_linearization(self.model, self.K0, self.K1, estimate.q, estimate.qd,
+                                       ref.position, ref.velocity, ref.acceleration)
+        except (np.linalg.LinAlgError, ValueError):
+            return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
+        if not np.all(np.isfinite(u)):
+            return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
+        return ControlOutput(u, STATUS_OK, NO_CABLE_SET, error)
