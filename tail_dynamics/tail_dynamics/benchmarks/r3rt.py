@@ -1,0 +1,46 @@
+"""R3RT model speed against Pinocchio on the same 13-joint chain, measured in one process.
+
+Figures: ``r3rt_model_us`` (median of one evaluation of M, C q_d, g and the base
+wrench, :func:`~tail_dynamics.r3rt.dynamics_and_base_wrench`),
+``pinocchio_r3rt_chain_us`` (crba + rnea on the equivalent 13-joint chain of
+:mod:`~tail_dynamics.r3rt.pinocchio_chain`) and their ratio (target <= 10).
+The two are sampled in alternating blocks so machine load affects both alike.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..r3rt import dynamics_and_base_wrench, gear_coupling, load_r3rt
+from ..r3rt.pinocchio_chain import build_pinocchio_chain
+from .timing import sample_times
+
+
+def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
+    model = load_r3rt()
+    rng = np.random.default_rng(0)
+    q, qd, qdd = rng.uniform(-1.0, 1.0, (3, 3))
+    G = gear_coupling()
+    pm = build_pinocchio_chain(model)
+    pdata = pm.createData()
+    q13, v13, a13 = G @ q, G @ qd, G @ qdd
+
+    def ours():
+        return dynamics_and_base_wrench(model, q, qd, qdd)
+
+    def reference():
+        pin.crba(pm, pdata, q13)
+        return pin.rnea(pm, pdata, q13, v13, a13)
+
+    ours_t, ref_t = [], []
+    for _ in range(blocks):
+        ours_t.append(sample_times(ours, repeats, warmup=20))
+        ref_t.append(sample_times(reference, repeats, warmup=20))
+    ours_us = float(np.median(np.concatenate(ours_t)) * 1e6)
+    ref_us = float(np.median(np.concatenate(ref_t)) * 1e6)
+    return {"r3rt_model_us": ours_us, "pinocchio_r3rt_chain_us": ref_us,
+            "r3rt_model_ratio_vs_pinocchio": ours_us / ref_us}
+
+
+if __name__ == "__main__":
+    print(run())
