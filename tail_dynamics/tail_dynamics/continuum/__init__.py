@@ -1,1 +1,1 @@
-"""Continuum (cable- and rod-driven) robot models, chapter 4."""
+"""Cable- and rod-driven continuum robot dynamics (dissertation chapter 4)."""

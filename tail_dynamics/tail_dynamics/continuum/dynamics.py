@@ -1,0 +1,219 @@
+"""Equations of motion by virtual power (Eqs. 4.1-4.4, 4.29-4.33) and integration.
+
+With omega_i = J_w,i q_dot and v_i = J_p,i q_dot (Eq. 4.2), the inertial loads of
+Eqs. 4.31-4.33 in Eq. 4.4 give
+
+    M(q) q_ddot + h(q, q_dot) = Q(q, q_dot, u),
+    M = sum_i m_i J_p,i^T J_p,i + J_w,i^T I_i J_w,i,
+    h = sum_i m_i J_p,i^T (J_p,i_dot q_dot) + J_w,i^T (I_i (J_w,i_dot q_dot) + omega_i x I_i omega_i),
+
+with Q the generalized gravity, coupling and actuation forces (Eqs. 4.29-4.30).
+u holds the base tensions T_k,cbl,base (cables, >= 0) or the rod axial forces
+T_k,rod,base.  Everything runs in numba kernels (one call per right-hand side):
+the fixed-step RK4 at the ~0.1 ms step this stiff chain needs must evaluate
+~40 000 right-hand sides per simulated second, ~25 us each for real time,
+which numpy's per-call overhead on 3-vectors cannot reach.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .actuation import cable_loads, rod_loads
+from .kinematics import chain, cross, disk_positions
+from .loading import coupling_forces, generalized_from_disk_loads, gravity_forces, hole_offsets_local
+from .params import ROD, ContinuumModel
+
+NO_FIXED_SATURATION = np.nan
+
+
+def packed(model: ContinuumModel) -> tuple:
+    """The model's parameters as the flat tuple the kernels take."""
+    return (1 if model.kind == ROD else 0, model.dofs, float(model.L0),
+            np.ascontiguousarray(model.mass, float), np.ascontiguousarray(model.inertia_radial, float),
+            np.ascontiguousarray(model.inertia_axial, float), float(model.EI_core),
+            float(model.GJ_core), float(model.EI_rod), hole_offsets_local(model),
+            np.ascontiguousarray(model.element_end_disks, np.int64), float(model.gravity),
+            float(model.mu), float(model.d_sat), float(model.c_bnd), float(model.c_tor),
+            int(model.friction_iterations), float(model.contact_regularization))
+
+
+@njit(cache=True)
+def _mass_and_bias(P, Rb, Jw, Jp, w, wd, acc):
+    mass, Ixx, Izz = P[3], P[4], P[5]
+    n = Jw.shape[2]
+    M = np.zeros((n, n))
+    h = np.zeros(n)
+    for i in range(1, Jw.shape[0]):
+        Ri = Rb[i]
+        I0 = np.diag(np.array([Ixx[i - 1], Ixx[i - 1], Izz[i - 1]]))
+        I = Ri @ I0 @ Ri.T                                     # Eq. 4.33
+        m = mass[i - 1]
+        M += m * (Jp[i].T @ Jp[i]) + Jw[i].T @ (I @ Jw[i])
+        h += m * (Jp[i].T @ acc[i]) + Jw[i].T @ (I @ wd[i] + cross(w[i], I @ w[i]))
+    return M, h
+
+
+@njit(cache=True)
+def _terms(P, q, qd, u, sat_fixed):
+    """M, h, Q and the transmission state (tensions or contacts) at (q, q_dot)."""
+    is_rod, dofs, L0 = P[0], P[1], P[2]
+    R, p, Jw, Jp, w, v, wd, acc = chain(q, qd, L0, dofs)
+    M, h = _mass_and_bias(P, R, Jw, Jp, w, wd, acc)
+    Q = gravity_forces(Jp, P[3], P[11])
+    Q += coupling_forces(q, qd, L0, dofs, P[6], P[7], P[8], P[9], P[10], P[14], P[15])
+    if is_rod == 1:
+        F, Mm, state, _, _ = rod_loads(R, p, q, qd, L0, P[9], P[10], u, P[12], P[13], P[16],
+                                       sat_fixed, P[17])
+    else:
+        F, Mm, state, _ = cable_loads(R, p, w, v, P[9], u, P[12], P[13], P[16], sat_fixed)
+    Q += generalized_from_disk_loads(Jp, Jw, F, Mm)
+    return M, h, Q, state
+
+
+@njit(cache=True)
+def _qdd(P, q, qd, u):
+    M, h, Q, _ = _terms(P, q, qd, u, np.nan)
+    return np.linalg.solve(M, Q - h)
+
+
+@njit(cache=True)
+def _rk4(P, q0, qd0, u, dt, n_steps, stride):
+    n = q0.shape[0]
+    n_out = n_steps // stride + 1
+    qs = np.empty((n_out, n))
+    qds = np.empty((n_out, n))
+    q = q0.copy()
+    qd = qd0.copy()
+    qs[0] = q
+    qds[0] = qd
+    for s in range(1, n_steps + 1):
+        k1v = _qdd(P, q, qd, u)
+        k1q = qd
+        k2v = _qdd(P, q + 0.5 * dt * k1q, qd + 0.5 * dt * k1v, u)
+        k2q = qd + 0.5 * dt * k1v
+        k3v = _qdd(P, q + 0.5 * dt * k2q, qd + 0.5 * dt * k2v, u)
+        k3q = qd + 0.5 * dt * k2v
+        k4v = _qdd(P, q + dt * k3q, qd + dt * k3v, u)
+        k4q = qd + dt * k3v
+        q = q + dt / 6.0 * (k1q + 2.0 * k2q + 2.0 * k3q + k4q)
+        qd = qd + dt / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        if s % stride == 0:
+            qs[s // stride] = q
+            qds[s // stride] = qd
+    return qs, qds
+
+
+def _inputs(model, u):
+    u = np.zeros(model.n_elements) if u is None else np.asarray(u, dtype=float).reshape(-1)
+    if u.shape != (model.n_elements,):
+        raise ValueError(f"expected {model.n_elements} {model.kind} forces, got shape {u.shape}")
+    if model.kind != ROD and np.any(u < 0):
+        raise ValueError(f"cable tensions must be >= 0 (a cable cannot push), got {u}")
+    return u
+
+
+def _state(model, q, qd):
+    q = np.ascontiguousarray(q, dtype=float)
+    qd = np.zeros_like(q) if qd is None else np.ascontiguousarray(qd, dtype=float)
+    if q.shape != (model.n,) or qd.shape != (model.n,):
+        raise ValueError(f"q and q_dot must have shape ({model.n},)")
+    return q, qd
+
+
+def mass_matrix(model, q):
+    """M(q) of the virtual-power equations (Eqs. 4.2-4.4, 4.31-4.33)."""
+    q, qd = _state(model, q, None)
+    return _terms(packed(model), q, qd, _inputs(model, None), np.nan)[0]
+
+
+def bias_forces(model, q, qd):
+    """h(q, q_dot): velocity-product inertial terms (Eq. 4.32's omega x I omega etc.)."""
+    q, qd = _state(model, q, qd)
+    return _terms(packed(model), q, qd, _inputs(model, None), np.nan)[1]
+
+
+def generalized_forces(model, q, qd=None, u=None, saturation=None):
+    """Q(q, q_dot, u): gravity + coupling + actuation with friction (Eq. 4.4 right side).
+
+    saturation None: dynamic friction sat(-d_dot/d_sat); +1/-1/0: fixed (static model).
+    """
+    q, qd = _state(model, q, qd)
+    sat = np.nan if saturation is None else float(saturation)
+    return _terms(packed(model), q, qd, _inputs(model, u), sat)[2]
+
+
+def transmission_state(model, q, qd=None, u=None, saturation=None):
+    """Cable subsegment tensions (8, 3) or rod contact magnitudes (6, 8) at (q, q_dot)."""
+    q, qd = _state(model, q, qd)
+    sat = np.nan if saturation is None else float(saturation)
+    return _terms(packed(model), q, qd, _inputs(model, u), sat)[3]
+
+
+def forward_dynamics(model, q, qd, u=None):
+    """q_ddot = M^-1 (Q - h)."""
+    q, qd = _state(model, q, qd)
+    return _qdd(packed(model), q, qd, _inputs(model, u))
+
+
+def simulate(model, q0, duration, u=None, qd0=None, dt=None, record_dt=1e-3):
+    """Integrate with fixed-step RK4 from (q0, qd0) under constant inputs u.
+
+    Returns t (m,), q (m, n), q_dot (m, n) sampled every ``record_dt``
+    (rounded to a multiple of the step; step = model.time_step unless dt).
+    """
+    q0, qd0 = _state(model, q0, qd0)
+    dt = model.time_step if dt is None else float(dt)
+    stride = max(1, int(round(record_dt / dt)))
+    n_steps = int(round(duration / dt / stride)) * stride
+    qs, qds = _rk4(packed(model), q0, qd0, _inputs(model, u), dt, n_steps, stride)
+    t = np.arange(qs.shape[0]) * dt * stride
+    return t, qs, qds
+
+
+@njit(cache=True)
+def _positions_series(qs, L0, dofs):
+    out = np.empty((qs.shape[0], qs.shape[1] // dofs, 3))
+    zero = np.zeros(qs.shape[1])
+    for s in range(qs.shape[0]):
+        out[s] = chain(qs[s], zero, L0, dofs)[1][1:]
+    return out
+
+
+def disk_trajectories(model, qs):
+    """Disk centre positions over a trajectory, shape (m, 8, 3)."""
+    return _positions_series(np.ascontiguousarray(qs, float), model.L0, model.dofs)
+
+
+def potential_energy(model, q):
+    """Gravity + elastic energy whose gradient is -Q at zero velocity and zero actuation.
+
+    Rod bending uses the ray integral of Eqs. 4.39-4.40, which is a potential for
+    motions with a fixed bending plane (exact for planar shapes).
+    """
+    q = np.asarray(q, float)
+    p = disk_positions(model, q)
+    grav = model.gravity * float(model.mass @ p[:, 0])
+    qs = q.reshape(-1, model.dofs)
+    k2 = qs[:, 0] ** 2 + qs[:, 1] ** 2
+    elastic = 0.5 * model.EI_core * model.L0 * k2.sum()
+    if model.dofs == 3:
+        elastic += 0.5 * model.GJ_core / model.L0 * float(qs[:, 2] @ qs[:, 2])
+    if model.EI_rod > 0:
+        r = hole_offsets_local(model)
+        for i in range(model.n_disks):
+            for k in range(model.n_elements):
+                if model.element_end_disks[k] >= i + 1:
+                    x = r[k, 0] * qs[i, 0] + r[k, 1] * qs[i, 1]   # k_i delta_ik
+                    # int_0^1 s / (1 - s x) ds
+                    ray = (sum(x ** j / (j + 2) for j in range(30)) if abs(x) < 1e-2
+                           else -1.0 / x - np.log1p(-x) / x ** 2)
+                    elastic += model.EI_rod * model.L0 * k2[i] * ray
+    return grav + elastic
+
+
+def kinetic_energy(model, q, qd):
+    """T = 1/2 q_dot^T M(q) q_dot."""
+    qd = np.asarray(qd, float)
+    return 0.5 * float(qd @ mass_matrix(model, q) @ qd)
+

@@ -1,0 +1,93 @@
+"""Friction iterations of the cable and rod transmissions (Eqs. 4.43-4.45, 4.49-4.58).
+
+Sign convention (see doc/continuum.md).  Eqs. 4.21 and 4.28 give d_dot, the rate
+of the element length beyond disk i; it is negative while the element is pulled
+in towards the base.  Friction must then lower the tension distally (the text of
+Eqs. 4.45 and 4.56), so both iterations use the pull-in saturation
+
+    sigma_i = sat(-d_dot_i / d_sat)        (a fixed +1 / -1 / 0 in the static model),
+
+with sigma = +1 meaning "pulled in": tension decreases from the base towards the tip.
+
+Cables (Eqs. 4.43-4.45).  Disk i (1..7) sits between cable subsegments i and i+1.
+Starting from a constant tension, each iteration estimates the friction at every
+disk from the previous tensions, F_i = (T_i + T_i+1) tanh(mu psi_i / 2) (Eq. 4.44,
+(e^x - 1)/(e^x + 1) = tanh(x/2)), then sweeps T_1 = T_base, T_i+1 = T_i - sigma_i F_i.
+Eq. 4.45 as printed indexes the friction of disk i into T_i and so would use a
+friction at disk 8, where the cable is tied; here the friction of disk i separates
+T_i from T_i+1 and disk 8 has none.  At sigma = 1 the fixed point is belt friction,
+T_i+1 / T_i = exp(-mu psi_i) (Eq. 4.43).
+
+Rods (Eqs. 4.49-4.58).  Rod k's equilibrium is linear in the contact magnitudes c:
+A c = -(T_base e_0 - T_end g_end + G f), with columns [F_hat_i; p_i x F_hat_i] of A,
+[z_i; p_i x z_i] of G and g_end = [z_N; p_N x z_N].  The least squares of Eq. 4.51
+is solved by the pseudo-inverse: the exact solution where the system is
+determined, the minimum-norm one where it has a null space (the solution a
+gradient solver started at c = 0 reaches).  Each iteration takes the friction
+from the previous contacts, f_i = -sigma_i mu |c_i| along z_i on the disk
+(Eqs. 4.54-4.55), the end force from rod axial balance T_end = T_base + sum f_i
+(Eq. 4.56: friction lowers the end force when the rod is pulled in) and solves
+again (Eqs. 4.57-4.58).
+"""
+from __future__ import annotations
+
+from math import tanh
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def saturation(x):
+    """Unit saturation sat(x) = clip(x, -1, 1)."""
+    return min(1.0, max(-1.0, x))
+
+
+@njit(cache=True)
+def cable_tensions(T_base, psi, sigma, mu, n_iter):
+    """Subsegment tensions after ``n_iter`` belt-friction iterations.
+
+    T_base (K,): base tensions; psi, sigma (7, K): wrap angle and pull-in
+    saturation at disks 1..7.  Returns the final tensions (8, K) and every
+    iterate (n_iter, 8, K).  Tensions are kept >= 0 (a cable cannot push).
+    """
+    K = T_base.shape[0]
+    nss = psi.shape[0] + 1
+    T = np.empty((nss, K))
+    for k in range(K):
+        T[:, k] = T_base[k]
+    history = np.empty((n_iter, nss, K))
+    ratio = np.empty((nss - 1, K))
+    for i in range(nss - 1):
+        for k in range(K):
+            ratio[i, k] = sigma[i, k] * tanh(0.5 * mu * psi[i, k])
+    for it in range(n_iter):
+        F = ratio * (T[:-1] + T[1:])
+        for k in range(K):
+            for i in range(nss - 1):
+                T[i + 1, k] = max(0.0, T[i, k] - F[i, k])
+        history[it] = T
+    return T, history
+
+
+@njit(cache=True)
+def rod_contacts(A_pinv, base, end, G, T_base, sigma, mu, n_iter, history):
+    """Contact magnitudes c (m,), disk friction f (m,) and end force T_end of one rod.
+
+    A_pinv (m, 6): pseudo-inverse of the contact columns; base = e_0 (6,),
+    end = g_end (6,), G (6, m): friction columns; sigma (m,): pull-in
+    saturation at the contacts.  ``history`` (n_iter + 1, >= m) receives the
+    frictionless estimate (row 0) and each iterate.
+    """
+    m = A_pinv.shape[0]
+    f = np.zeros(m)
+    T_end = T_base
+    c = -A_pinv @ (T_base * base - T_end * end)
+    history[0, :m] = c
+    for it in range(n_iter):
+        for i in range(m):
+            f[i] = -sigma[i] * mu * abs(c[i])
+        T_end = T_base + f.sum()
+        c = -A_pinv @ (T_base * base - T_end * end + G @ f)
+        history[it + 1, :m] = c
+    return c, f, T_end
