@@ -1,0 +1,85 @@
+"""R3RT base loading (Eqs. 6.33-6.35): statics, Pinocchio RNEA, and the roll case studies."""
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from tail_dynamics.r3rt import (base_wrench, dynamics_and_base_wrench, dynamics_terms, forward_dynamics,
+                                forward_dynamics_and_base_wrench, gear_coupling, link_kinematics,
+                                load_r3rt, segment_bend_to_joint_angle, static_base_wrench)
+from tail_dynamics.r3rt.pinocchio_chain import build_pinocchio_chain
+from tail_dynamics.trajectories import quintic
+
+MODEL = load_r3rt()
+G = gear_coupling()
+RNG = np.random.default_rng(11)
+X_T = np.array([1.0, 0.0, 0.0])
+
+
+def test_static_wrench_is_weight_and_its_moment():
+    g = MODEL.gravity
+    for q in RNG.uniform(-np.pi, np.pi, (10, 3)):
+        F, M = static_base_wrench(MODEL, q)
+        kin = link_kinematics(MODEL, q)
+        np.testing.assert_allclose(F, MODEL.total_mass * g * X_T, rtol=1e-12, atol=1e-12)
+        # F_T - F_grv at every COM (Eq. 6.34 with zero inertia): sum p_i x (m_i g x_T).
+        moment = (np.cross(kin.p_com, np.outer(MODEL.masses * g, X_T)).sum(axis=0)
+                  + np.cross(MODEL.p_RH_COM, MODEL.m_RH * g * X_T))
+        np.testing.assert_allclose(M, moment, rtol=1e-12, atol=1e-12)
+
+
+def test_wrench_equals_pinocchio_joint_0_force_plus_housing():
+    pm = build_pinocchio_chain(MODEL)
+    pd = pm.createData()
+    W_RH = MODEL.m_RH * MODEL.gravity * X_T
+    for _ in range(20):
+        q, qd, qdd = RNG.uniform(-3.0, 3.0, (3, 3))
+        q13 = G @ q
+        pin.forwardKinematics(pm, pd, q13)
+        pin.rnea(pm, pd, q13, G @ qd, G @ qdd)
+        f = pd.oMi[1].act(pd.f[1])        # force from housing on links 0..12, world frame, about origin
+        F, M = base_wrench(MODEL, q, qd, qdd)
+        F_ref, M_ref = f.linear + W_RH, f.angular + np.cross(MODEL.p_RH_COM, W_RH)
+        assert np.max(np.abs(F - F_ref)) < 1e-9 * np.linalg.norm(F_ref)
+        assert np.max(np.abs(M - M_ref)) < 1e-9 * np.linalg.norm(M_ref)
+
+
+def test_combined_fast_paths_agree_with_single_functions():
+    q, qd, u = RNG.uniform(-2.0, 2.0, (3, 3))
+    qdd = forward_dynamics(MODEL, q, qd, u)
+    M, Cqd, g, F, Mt = dynamics_and_base_wrench(MODEL, q, qd, qdd)
+    for a, b in zip((M, Cqd, g), dynamics_terms(MODEL, q, qd)):
+        np.testing.assert_array_equal(a, b)
+    qdd2, F2, M2 = forward_dynamics_and_base_wrench(MODEL, q, qd, u)
+    np.testing.assert_allclose(qdd2, qdd, rtol=1e-14)
+    np.testing.assert_allclose(F2, F, rtol=1e-12)
+    np.testing.assert_allclose(M2, Mt, rtol=1e-12)
+    np.testing.assert_allclose(base_wrench(MODEL, q, qd, qdd)[0], F, rtol=1e-14)
+
+
+def roll_case_peak_force(bend1, bend2, t):
+    """Peak |F_T(t) - F_T(q = 0)| for phi 0 -> 90 deg in 0.5 s at fixed segment bends [rad]."""
+    phi, dphi, ddphi = quintic(t, 0.0, 0.5, 0.0, np.pi / 2)
+    b = segment_bend_to_joint_angle([bend1, bend2])
+    F0, _ = static_base_wrench(MODEL, np.zeros(3))
+    F = np.array([base_wrench(MODEL, [p, *b], [dp, 0.0, 0.0], [ddp, 0.0, 0.0])[0]
+                  for p, dp, ddp in zip(phi, dphi, ddphi)])
+    return np.linalg.norm(F - F0, axis=1).max()
+
+
+def first_moment_about_roll_axis(bend1, bend2):
+    kin = link_kinematics(MODEL, [0.0, *segment_bend_to_joint_angle([bend1, bend2])])
+    return MODEL.masses @ (kin.p_com[:, 0] - MODEL.p_T0_jnt[0])
+
+
+def test_roll_case_with_com_near_axis_has_small_base_force():
+    # With the static load removed only the inertial force of the COM is left, and rolling
+    # about z_T at fixed bend moves the COM on a circle: |F| = |sum m_i x_i| sqrt(dphi^4 + ddphi^2).
+    # The trajectory is shared, so the peak-force ratio is the ratio of first moments about the axis.
+    t = np.linspace(0.0, 0.6, 241)
+    d = np.pi / 180
+    peak = {c: roll_case_peak_force(c[0] * d, c[1] * d, t) for c in [(45, 45), (90, 90), (-21.75, 90)]}
+    moment = {c: abs(first_moment_about_roll_axis(c[0] * d, c[1] * d)) for c in peak}
+    for other in [(45, 45), (90, 90)]:
+        ratio = peak[(-21.75, 90)] / peak[other]
+        assert ratio == pytest.approx(moment[(-21.75, 90)] / moment[other], rel=1e-9)
+        assert ratio < 0.3
