@@ -1,0 +1,156 @@
+"""USRT coupling and actuation loading (Eqs. 6.51-6.59, 6.76-6.88), compiled kernels.
+
+Everything here is evaluated joint by joint in frame j-1, where the pitch axis
+is ``y`` and the yaw axis is ``R_Y(phi_j) x`` (Eqs. 6.45-6.46 seen from link j-1),
+so a generalized force is the dot product of an axis with a frame-(j-1) moment.
+
+Sign convention (Eq. 6.41 with every term on its side):
+``k`` and ``d`` are the generalized forces the tail must *overcome*, i.e. minus the
+projections of the coupling moments of Eqs. 6.77-6.81 (``k = dV/dq``);
+Eqs. 6.82-6.83 as printed project the moments themselves, which with Eq. 6.61
+(``M_jnt = M_inr - M_grv - R (M_cpl + M_act)``) puts them on the right-hand side.
+``T`` is as printed (Eq. 6.88): the generalized force per unit cable tension.
+
+Damping (Eq. 6.80) uses the right-hand side of Eq. 6.53, the x-y part of the
+joint's relative angular velocity.  That equals ``beta_dot lambda`` plus the
+rate at which the bending plane turns; it is smooth at beta = 0, where
+``lambda`` is undefined, and dissipates ``c |omega_xy|^2 >= 0``.  The joint-limit
+damping of Eq. 6.81 uses the exact ``beta_dot = lambda . omega_rel``.
+
+Belt friction (Eqs. 6.86-6.87), reading: the tension across joint j is
+``T_k`` times the losses at the holes of disks 1..j-1 it has wrapped round
+(the entry at disk 0 is taken as straight); Eq. 6.87 as printed would let the
+wrap at disk j, downstream of joint j, attenuate joint j.  Called with joint
+velocities, a cable paying out (``delta_dot_k > 0``) gains tension instead of
+losing it (capstan with the sliding direction reversed); at rest every cable
+is taken as being reeled in.
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._linalg import add, axpy, cross, dot, mv, norm, put, scl, v3
+from .params import (N_JOINTS, P_BLIM, P_CDMP, P_CLIM, P_FPRE, P_HOLE, P_KCMP, P_KEXT, P_KLIM,
+                     P_LDJ, P_LEXT, P_LJD, P_LJJ, P_MU, P_PEB, P_PET)
+
+
+@njit(cache=True)
+def joint_coupling(P, j, R, qd_phi, qd_theta):
+    """Joint j coupling in frame j-1: elastic moment, dissipative moment, potential.
+
+    Elastic moment = extension spring (Eqs. 6.55-6.56, 6.77-6.78) + compression
+    spring (Eq. 6.79) + stiffness part of the limit (Eq. 6.81); dissipative
+    moment = damping (Eqs. 6.53, 6.80) + damping part of the limit (Eq. 6.81).
+    Potential = 1/2 k_ext (l - L_ext)^2 + F_pre l + 1/2 k_cmp beta^2
+    + 1/2 k_lim (beta - beta_lim)^2 beyond the limit.
+    """
+    zx, zy, zz = R[0, 2], R[1, 2], R[2, 2]
+    s = np.sqrt(zx * zx + zy * zy)            # sin beta
+    beta = np.arctan2(s, zz)                  # Eq. 6.51
+    cross_z = (-zy, zx, 0.0)                  # z_{j-1} x R_rel z_j = sin(beta) lambda (6.52)
+    beta_over_s = beta / s if s > 1e-8 else 1.0 + beta * beta / 6.0
+    kcmp = P[P_KCMP + j]
+    M_el = scl(-kcmp * beta_over_s, cross_z)  # Eq. 6.79, -k beta lambda
+    V = 0.5 * kcmp * beta * beta
+    # Eqs. 6.55-6.56, 6.77-6.78: extension spring from base anchor to tip anchor
+    pJE = mv(R, (P[P_PET + 3 * j], P[P_PET + 3 * j + 1], P[P_PET + 3 * j + 2] + P[P_LJD]))
+    pext = (pJE[0] - P[P_PEB], pJE[1] - P[P_PEB + 1], pJE[2] - P[P_PEB + 2] + P[P_LDJ])
+    l_ext = norm(pext)
+    kext, L0, Fpre = P[P_KEXT + j], P[P_LEXT + j], P[P_FPRE + j]
+    tension = kext * (l_ext - L0) + Fpre
+    M_el = add(M_el, cross(pJE, scl(-tension / l_ext, pext)))
+    V += 0.5 * kext * (l_ext - L0) ** 2 + Fpre * l_ext
+    # relative angular velocity in frame j-1 (Eq. 6.49): phi_dot y + theta_dot R_Y(phi) x
+    w = (qd_theta * R[0, 0], qd_phi, qd_theta * R[2, 0])
+    cd = P[P_CDMP + j]
+    M_ds = (-cd * w[0], -cd * w[1], 0.0)      # Eqs. 6.53, 6.80
+    pen = beta - P[P_BLIM]
+    if pen > 0.0:                              # Eq. 6.81
+        lam = scl(1.0 / s, cross_z)
+        beta_dot = lam[0] * w[0] + lam[1] * w[1]
+        M_el = axpy(-P[P_KLIM] * pen, lam, M_el)
+        M_ds = axpy(-P[P_CLIM] * beta_dot * pen, lam, M_ds)
+        V += 0.5 * P[P_KLIM] * pen * pen
+    return M_el, M_ds, V
+
+
+@njit(cache=True)
+def coupling(P, Rrel, qd):
+    """Elastic vector k (Eq. 6.82) and damping vector d (Eq. 6.83), signs as in the module doc."""
+    n = N_JOINTS
+    k = np.empty(2 * n)
+    d = np.empty(2 * n)
+    for j in range(n):
+        R = Rrel[j]
+        M_el, M_ds, _ = joint_coupling(P, j, R, qd[j], qd[n + j])
+        # pitch axis y; yaw axis R_Y(phi) x = first column of R_rel
+        k[j] = -M_el[1]
+        k[n + j] = -(R[0, 0] * M_el[0] + R[2, 0] * M_el[2])
+        d[j] = -M_ds[1]
+        d[n + j] = -(R[0, 0] * M_ds[0] + R[2, 0] * M_ds[2])
+    return k, d
+
+
+@njit(cache=True)
+def elastic_energy(P, Rrel):
+    """Potential energy of the extension and compression springs and the joint limits."""
+    V = 0.0
+    for j in range(N_JOINTS):
+        V += joint_coupling(P, j, Rrel[j], 0.0, 0.0)[2]
+    return V
+
+
+@njit(cache=True)
+def cables(P, Rrel, qd):
+    """Transmission matrix T (12x6, Eqs. 6.84-6.88), cable displacements delta (Eq. 6.59)
+    and their Jacobian J = d delta / dq (6x12).
+
+    Hole h carries cable h+1 across joints 1-3 and cable h+4 across joints 1-6
+    (Eq. 6.86 and the co-routing of section 5.2.2).  Without friction T = -J^T
+    (virtual work: a tension T_k does power -T_k delta_dot_k on the tail).
+    """
+    n = N_JOINTS
+    T = np.zeros((2 * n, 6))
+    delta = np.zeros(6)
+    units = np.empty((n, 3, 3))
+    LJD, LDJ, LJJ = P[P_LJD], P[P_LDJ], P[P_LJJ]
+    for j in range(n):
+        R = Rrel[j]
+        gx, gz = R[0, 0], R[2, 0]
+        for h in range(3):
+            hx, hy = P[P_HOLE + 3 * h], P[P_HOLE + 3 * h + 1]
+            pJH = mv(R, (hx, hy, LJD))                       # Eq. 6.58 in frame j-1
+            pc = (pJH[0] - hx, pJH[1] - hy, pJH[2] + LDJ)     # Eq. 6.57
+            length = norm(pc)
+            u = scl(1.0 / length, pc)
+            put(units[j], h, u)
+            m = cross(u, pJH)                                 # p_JH x (-u), Eqs. 6.84-6.85
+            tp, ty = m[1], gx * m[0] + gz * m[2]              # Eq. 6.88
+            for k in range(h, 6, 3):
+                if k >= 3 or j < 3:
+                    T[j, k] = tp
+                    T[n + j, k] = ty
+                    delta[k] += length - LJJ                  # Eq. 6.59
+    J = np.empty((6, 2 * n))
+    for k in range(6):
+        for r in range(2 * n):
+            J[k, r] = -T[r, k]
+    mu = P[P_MU]
+    if mu > 0.0:
+        wrap = np.zeros((n, 3))   # cumulative contact angle before joint j, per hole
+        for j in range(n - 1):
+            for h in range(3):
+                a = v3(units[j, h])
+                v = mv(Rrel[j], units[j + 1, h])
+                wrap[j + 1, h] = wrap[j, h] + np.arctan2(norm(cross(a, v)), dot(a, v))
+        for k in range(6):
+            rate = 0.0
+            for r in range(2 * n):
+                rate += J[k, r] * qd[r]
+            sign = -1.0 if rate > 0.0 else 1.0
+            for j in range(n):
+                f = np.exp(-sign * mu * wrap[j, k % 3])
+                T[j, k] *= f
+                T[n + j, k] *= f
+    return T, delta, J
