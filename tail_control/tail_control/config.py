@@ -51,7 +51,6 @@ R3RT_CONTROL_SCHEMA = {
 USRT_CONTROL_SCHEMA = {
     "K0": Spec("inverse_time_squared", (4,), positive=True, doc="position gains on z (Eq. 7.45)"),
     "K1": Spec("inverse_time", (4,), positive=True, doc="velocity gains on z (Eq. 7.45)"),
-    "T_min": Spec("force", positive=True, doc="minimum cable tension (Eq. 6.39)"),
     "T_max": Spec("force", positive=True, doc="largest cable tension a command may hold"),
     "control_period": Spec("time", positive=True, doc="inner-loop period"),
 }
@@ -68,11 +67,10 @@ class R3rtControlParameters:
 
 @dataclass(frozen=True)
 class UsrtControlParameters:
-    """Gains of Eq. 7.45 on z, tension bounds [N] and loop period [s]."""
+    """Gains of Eq. 7.45 on z, largest allowed tension [N] and loop period [s] (T_min is the model's)."""
 
     K0: tuple
     K1: tuple
-    T_min: float
     T_max: float
     control_period: float
 
@@ -138,6 +136,4 @@ def load_control_parameters(path: str | Path | None = None):
     raw = _sections(path, ("r3rt", "usrt"))
     r3rt = parse_parameters(raw["r3rt"], R3RT_CONTROL_SCHEMA, f"{path} [r3rt]")
     usrt = parse_parameters(raw["usrt"], USRT_CONTROL_SCHEMA, f"{path} [usrt]")
-    if not usrt["T_max"] > usrt["T_min"]:
-        raise ParameterError(f"{path} [usrt]: parameter 'T_max' must exceed 'T_min'")
     return R3rtControlParameters(**_frozen(r3rt)), UsrtControlParameters(**_frozen(usrt))

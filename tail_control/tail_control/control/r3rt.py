@@ -10,6 +10,8 @@ estimate, no feedback; zeros if even that is not finite.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from tail_dynamics.r3rt import dynamics_terms, gravity_vector, transmission_matrix
 
@@ -19,11 +21,18 @@ from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_SING
                      ControlOutput, Reference)
 
 
-def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des) -> np.ndarray:
-    """u of Eq. 7.34 for diagonal gains K0, K1 (3-vectors); raises LinAlgError if T is singular."""
+def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des, T_inv=None) -> np.ndarray:
+    """u of Eq. 7.34 for diagonal gains K0, K1 (3-vectors).
+
+    ``T_inv``: T^-1 when already known (T of Eq. 6.32 does not depend on q);
+    otherwise T(q) is solved for, raising LinAlgError if singular.
+    """
     M, Cqd, g = dynamics_terms(model, q, qd)
     v = qdd_des - K0 * (q - q_des) - K1 * (qd - qd_des)
-    return np.linalg.solve(transmission_matrix(model, q), M @ v + Cqd + g)
+    rhs = M @ v + Cqd + g
+    if T_inv is None:
+        return np.linalg.solve(transmission_matrix(model, q), rhs)
+    return T_inv @ rhs
 
 
 def gravity_hold(model, q) -> np.ndarray:
@@ -38,6 +47,8 @@ class R3rtController:
         self.model = model
         self.K0 = np.asarray(params.K0, dtype=float)
         self.K1 = np.asarray(params.K1, dtype=float)
+        # T of Eq. 6.32 is diag(1, 6 r_cbl, 6 r_cbl), independent of q: invert it once.
+        self.T_inv = np.linalg.inv(transmission_matrix(model))
 
     def _safe(self, q, status, error) -> ControlOutput:
         try:
@@ -50,14 +61,14 @@ class R3rtController:
 
     def step(self, estimate: StateEstimate, ref: Reference) -> ControlOutput:
         """One control step; never raises on a bad estimate or a singular matrix."""
-        error = np.asarray(ref.position, dtype=float) - estimate.q
+        error = ref.position - estimate.q
         if not estimate.valid:
             return self._safe(estimate.q, STATUS_ESTIMATE_INVALID, error)
         try:
             u = feedback_linearization(self.model, self.K0, self.K1, estimate.q, estimate.qd,
-                                       ref.position, ref.velocity, ref.acceleration)
+                                       ref.position, ref.velocity, ref.acceleration, self.T_inv)
         except (np.linalg.LinAlgError, ValueError):
             return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
-        if not np.all(np.isfinite(u)):
+        if not math.isfinite(u.sum()):
             return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
         return ControlOutput(u, STATUS_OK, NO_CABLE_SET, error)

@@ -16,6 +16,7 @@ to rates.  Bad readings are flagged and held (see :mod:`.estimate`).
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from tail_dynamics.r3rt import JOINTS_PER_SEGMENT  # Eq. 6.5: six joints per segment, each at beta_l
 
 from ..config import R3rtSensorParameters
@@ -57,8 +58,51 @@ def sensor_frame(params: R3rtSensorParameters, q, qd, stamp: float, sequence: in
     return R3rtEncoderFrame(float(stamp), int(sequence), counts.astype(np.uint16), volts)
 
 
+@njit(cache=True)
 def _wrap(angle):
     return (angle + np.pi) % (2 * np.pi) - np.pi
+
+
+@njit(cache=True)
+def decode_frame(counts, volts, zero, n_counts, belt_ratio, speed_ratios, volt_to_speed, v_full_scale,
+                 bend_limit, roll_prev):
+    """Counts and voltages to (q, q_dot), compiled.
+
+    Angle = centre of the count bin relative to the zero count, wrapped to
+    (-pi, pi]; the roll is unwrapped against ``roll_prev`` (the last good
+    unwrapped roll-encoder angle, NaN for none) and divided by the belt ratio;
+    beta_l = pulley angle / 6.  Rate = voltage * omega_fs / V_fs / ratio.
+    Returns q, qd, q_ok, qd_ok, any_nan, any_out_of_range, roll_encoder.
+    """
+    q, qd = np.zeros(3), np.zeros(3)
+    q_ok, qd_ok = np.zeros(3, np.bool_), np.zeros(3, np.bool_)
+    any_nan, out_of_range = False, False
+    roll = np.nan
+    for i in range(3):
+        c = counts[i]
+        if not np.isfinite(c):
+            any_nan = True
+        elif c < 0 or c >= n_counts or c != np.floor(c):
+            out_of_range = True
+        else:
+            angle = _wrap((c + 0.5 - zero[i]) * 2 * np.pi / n_counts)
+            if i == 0:
+                roll = angle if np.isnan(roll_prev) else roll_prev + _wrap(angle - roll_prev)
+                q[0] = roll / belt_ratio
+                q_ok[0] = True
+            else:
+                q[i] = angle / JOINTS_PER_SEGMENT
+                q_ok[i] = abs(q[i]) <= bend_limit
+                out_of_range |= not q_ok[i]
+        v = volts[i]
+        if not np.isfinite(v):
+            any_nan = True
+        elif abs(v) >= v_full_scale:
+            out_of_range = True  # saturated analog output: the speed is beyond full scale
+        else:
+            qd[i] = v * volt_to_speed / speed_ratios[i]
+            qd_ok[i] = True
+    return q, qd, q_ok, qd_ok, any_nan, out_of_range, roll
 
 
 class R3rtEstimator:
@@ -66,39 +110,23 @@ class R3rtEstimator:
 
     def __init__(self, params: R3rtSensorParameters):
         self.params = params
-        self._ratios = motor_speed_ratios(params)
-        self._volt_to_speed = params.escon_speed_full_scale / params.escon_voltage_full_scale
+        p = params
+        self._args = (_zero_counts(p), float(p.encoder_counts_per_rev), p.roll_belt_ratio, motor_speed_ratios(p),
+                      p.escon_speed_full_scale / p.escon_voltage_full_scale, p.escon_voltage_full_scale,
+                      p.bend_limit)
         self._hold = LastGoodHold(3)
         self._clock = FrameClock(params.stale_timeout)
-        self._roll_encoder = None  # unwrapped roll encoder angle of the last good frame
+        self._roll_encoder = np.nan  # unwrapped roll-encoder angle of the last good frame
 
     def update(self, frame: R3rtEncoderFrame, now: float | None = None) -> StateEstimate:
         """Estimate from one frame; ``now`` [s] enables the age check against ``stale_timeout``."""
-        p = self.params
         if self._clock.is_stale(frame.stamp, frame.sequence, now):
             return self._hold.stale(frame.stamp)
-        flags = EstimateFlag.NONE
-        counts = np.asarray(frame.encoder_counts, dtype=float)
-        volts = np.asarray(frame.speed_voltages, dtype=float)
-        q_ok = np.isfinite(counts)
-        qd_ok = np.isfinite(volts)
-        if not (q_ok.all() and qd_ok.all()):
-            flags |= EstimateFlag.NAN
-        counts = np.where(q_ok, counts, 0.0)
-        in_range = (counts >= 0) & (counts < p.encoder_counts_per_rev) & (counts == np.round(counts))
-        # Centre of the count bin, relative to the zero count, wrapped to (-pi, pi].
-        angle = _wrap((counts + 0.5 - _zero_counts(p)) * 2 * np.pi / p.encoder_counts_per_rev)
-        q = np.empty(3)
-        roll = angle[0] if self._roll_encoder is None else self._roll_encoder + _wrap(angle[0] - self._roll_encoder)
-        q[0] = roll / p.roll_belt_ratio
-        q[1:] = angle[1:] / JOINTS_PER_SEGMENT
-        in_range[1:] &= np.abs(q[1:]) <= p.bend_limit
-        saturated = np.abs(np.where(qd_ok, volts, 0.0)) >= p.escon_voltage_full_scale
-        if not (in_range[q_ok].all() and not saturated.any()):
-            flags |= EstimateFlag.OUT_OF_RANGE
-        q_ok &= in_range
-        qd_ok &= ~saturated
+        q, qd, q_ok, qd_ok, any_nan, out_of_range, roll = decode_frame(
+            np.asarray(frame.encoder_counts, dtype=float), np.asarray(frame.speed_voltages, dtype=float),
+            *self._args, self._roll_encoder)
         if q_ok[0]:
             self._roll_encoder = roll
-        qd = np.where(qd_ok, volts, 0.0) * self._volt_to_speed / self._ratios
+        flags = (EstimateFlag.NAN if any_nan else EstimateFlag.NONE) | (
+            EstimateFlag.OUT_OF_RANGE if out_of_range else EstimateFlag.NONE)
         return self._hold.merge(frame.stamp, q, qd, q_ok, qd_ok, flags)

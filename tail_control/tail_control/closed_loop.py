@@ -1,0 +1,122 @@
+"""Closed-loop simulation of a tail: plant, sensing (true state or sensor model + estimator), inner loop.
+
+One control step at t_k = k dt: sense the plant state, estimate, compute the
+command, hold it over [t_k, t_k + dt] (zero-order hold) while the plant
+integrates.  The plant model may differ from the controller's model (mass
+errors, cable friction) -- that is how robustness is exercised.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from tail_dynamics import r3rt, usrt
+
+from .control.common import Reference
+from .estimation.estimate import EstimateFlag, StateEstimate
+from .estimation.r3rt import R3rtEstimator
+from .estimation.r3rt import sensor_frame as r3rt_frame
+from .estimation.usrt import UsrtEstimator
+from .estimation.usrt_sensors import sensor_frame as usrt_frame
+
+
+class R3rtPlant:
+    """The R3RT of Eq. 6.4 integrated by classical RK4 under a held input u = (tau, T_1, T_2)."""
+
+    def __init__(self, model, q0, qd0=None, substeps: int = 1):
+        self.model = model
+        self.q = np.array(q0, dtype=float)
+        self.qd = np.zeros(3) if qd0 is None else np.array(qd0, dtype=float)
+        self.substeps = substeps
+
+    def step(self, u, dt: float) -> None:
+        h = dt / self.substeps
+        f = lambda q, qd: r3rt.forward_dynamics(self.model, q, qd, u)  # noqa: E731
+        for _ in range(self.substeps):
+            q, qd = self.q, self.qd
+            a1 = f(q, qd)
+            a2 = f(q + 0.5 * h * qd, qd + 0.5 * h * a1)
+            a3 = f(q + 0.5 * h * (qd + 0.5 * h * a1), qd + 0.5 * h * a2)
+            a4 = f(q + h * (qd + 0.5 * h * a2), qd + h * a3)
+            self.q = q + h * qd + h * h / 6 * (a1 + a2 + a3)
+            self.qd = qd + h / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+
+
+class UsrtPlant:
+    """The USRT of Eq. 6.41 under held cable tensions, stepped by the model's ``plant_step``."""
+
+    def __init__(self, model, q0, qd0=None, substeps: int = 1):
+        self.model = model
+        self.q = np.array(q0, dtype=float)
+        self.qd = np.zeros(12) if qd0 is None else np.array(qd0, dtype=float)
+        self.substeps = substeps
+
+    def step(self, u, dt: float) -> None:
+        out = usrt.plant_step(self.model, self.q, self.qd, dt, tensions=u, substeps=self.substeps)
+        self.q, self.qd = out.q, out.qd
+
+
+def true_state(n: int) -> Callable:
+    """Sensing that hands the controller the plant's exact state (flags clear)."""
+    ok = np.ones(n, dtype=bool)
+
+    def sense(t, k, q, qd):
+        return StateEstimate(t, q.copy(), qd.copy(), ok, ok, EstimateFlag.NONE)
+    return sense
+
+
+def r3rt_sensing(params, rng: np.random.Generator | None) -> Callable:
+    """Sensing through the R3RT sensor model (quantized encoders, noisy ESCON voltages) and estimator."""
+    estimator = R3rtEstimator(params)
+
+    def sense(t, k, q, qd):
+        return estimator.update(r3rt_frame(params, q, qd, t, k, rng))
+    return sense
+
+
+def usrt_sensing(model, geometry, params, rng: np.random.Generator | None, method: str = "exact") -> Callable:
+    """Sensing through the USRT sensor model (noisy distances and gyros) and estimator."""
+    estimator = UsrtEstimator(geometry, params.stale_timeout, method=method)
+
+    def sense(t, k, q, qd):
+        return estimator.update(usrt_frame(model, geometry, params, q, qd, t, k, rng))
+    return sense
+
+
+@dataclass
+class LoopLog:
+    """Per-step record of a closed-loop run (row k at t_k, before the plant step)."""
+
+    t: np.ndarray
+    q: np.ndarray            # plant state
+    qd: np.ndarray
+    q_est: np.ndarray        # estimate given to the controller
+    ref: np.ndarray          # reference position (controller space)
+    ref_vel: np.ndarray
+    u: np.ndarray            # command
+    status: np.ndarray
+    cable_set: np.ndarray
+    compute_time: np.ndarray  # [s] estimator + control law
+
+
+def run_closed_loop(plant, controller, reference: Callable[[float], Reference], sense: Callable,
+                    t_end: float, dt: float) -> LoopLog:
+    """Simulate from t = 0 to t_end with control period dt; returns the log."""
+    n = int(round(t_end / dt)) + 1
+    rows = []
+    clock = time.perf_counter
+    for k in range(n):
+        t = k * dt
+        ref = reference(t)
+        t0 = clock()
+        est = sense(t, k, plant.q, plant.qd)
+        out = controller.step(est, ref)
+        elapsed = clock() - t0
+        rows.append((t, plant.q.copy(), plant.qd.copy(), est.q.copy(), np.asarray(ref.position, float),
+                     np.asarray(ref.velocity, float), out.u.copy(), out.status, out.active_cable_set, elapsed))
+        if k < n - 1:
+            plant.step(out.u, dt)
+    cols = list(zip(*rows))
+    return LoopLog(*(np.array(c) for c in cols))
