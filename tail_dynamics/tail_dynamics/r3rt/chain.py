@@ -25,14 +25,67 @@ The remaining algebra is on a handful of Python floats.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .params import R3rtModel
+if TYPE_CHECKING:
+    from .params import R3rtModel
 
 # Row indices of K (and of the Gram matrix S).
 ONE, Z, XD, ZDD, JX1, JX2, X, ZD, XDD, JZ1, JZ2 = range(11)
+
+
+@dataclass(frozen=True, eq=False)
+class ChainConstants:
+    """Configuration-independent arrays of :func:`chain_sums`, built once per model.
+
+    Rows of W [c, c a_d, c a_d^2, c D_1, c D_2, s, s a_d, s a_d^2, s D_1, s D_2] are
+    [z, x_d, -z_dd, dx/db_1, dx/db_2, x, -z_d, -x_dd, -dz/db_1, -dz/db_2] less the base
+    offsets: ``row_signs`` and ``row_base`` fix that, and ``weights_T`` = (W diag(sqrt m))^T
+    scales link i by sqrt(m_i) so that K K^T is mass weighted.
+    """
+
+    D_rows: np.ndarray               # (2,13) D^T
+    weights_T: np.ndarray            # (13,13)
+    row_signs: np.ndarray            # (10,1)
+    row_base: np.ndarray             # (10,13)
+    sqrt_masses: np.ndarray          # (13,)
+    sin_cos_phase: np.ndarray        # (2,1): sin(alpha + [0, pi/2]) = [sin, cos]
+    ones: np.ndarray                 # (13,)
+    inertia_xx_minus_zz: np.ndarray  # (13,) dI
+    ones_and_D: np.ndarray           # (13,3) [1, D_1, D_2]
+    bend_rotor_inertia: tuple        # sum_i I_yy,i D_i D_i^T (2x2)
+    iyy_D: tuple                     # sum_i I_yy,i D_i
+    gyro_D: tuple                    # sum_i (I_zz - I_xx - I_yy)_i D_i
+    izz_sum: float                   # sum_i I_zz,i
+
+
+def chain_constants(model: R3rtModel) -> ChainConstants:
+    """The fast-path constants of ``model`` (see :class:`ChainConstants` and the module doc)."""
+    n = model.masses.shape[0]
+    D = model.dalpha_dbeta
+    W = np.tril(np.full((n, n), float(model.L_JJ)), -1)      # W_ik = L_JJ (0 < k < i), L_JC (k = i)
+    np.fill_diagonal(W, model.L_JC)
+    W[0, :] = 0.0
+    W[:, 0] = 0.0
+    sqrt_m = np.sqrt(model.masses)
+    base = np.zeros((10, n))
+    base[0], base[5] = model.p_01_jnt[2], model.p_01_jnt[0]   # z, x of joint 1 (links 1..12)
+    base[0, 0], base[5, 0] = model.p_0_JC[2], model.p_0_JC[0]  # link 0 COM
+    Ixx, Iyy, Izz = model.inertias.T
+    arrays = dict(
+        D_rows=np.ascontiguousarray(D.T), weights_T=np.ascontiguousarray((W * sqrt_m[:, None]).T),
+        row_signs=np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0])[:, None],
+        row_base=base * sqrt_m, sqrt_masses=sqrt_m, sin_cos_phase=np.array([[0.0], [np.pi / 2]]),
+        ones=np.ones(n), inertia_xx_minus_zz=Ixx - Izz, ones_and_D=np.column_stack([np.ones(n), D]))
+    for arr in arrays.values():
+        arr.setflags(write=False)
+    return ChainConstants(**arrays,
+                          bend_rotor_inertia=tuple(map(tuple, ((D.T * Iyy) @ D).tolist())),
+                          iyy_D=tuple((Iyy @ D).tolist()), gyro_D=tuple(((Izz - Ixx - Iyy) @ D).tolist()),
+                          izz_sum=float(Izz.sum()))
 
 
 class ChainSums(NamedTuple):
@@ -64,16 +117,16 @@ def chain_sums(model: R3rtModel, q, qd) -> ChainSums:
     """The sums of the module doc for state (q, q_d): two small matrix products, no link loop."""
     phi, b1, b2 = as_floats(q)
     dphi, db1, db2 = as_floats(qd)
-    D1, D2 = model.dalpha_dbeta_rows
-    alpha, da = np.dot(((b1, b2), (db1, db2)), model.dalpha_dbeta_rows)
-    sc = np.sin(alpha + model.sin_cos_phase)                 # rows sin(alpha), cos(alpha)
-    # [s, c] x [1, a_d, a_d^2, D_1, D_2] -> W times these ten rows gives, up to the signs
-    # and base offsets in chain_row_signs / chain_row_base, rows Z..JZ2 of K.
-    V = (sc[::-1, None, :] * np.array([model.ones, da, da * da, D1, D2])).reshape(10, -1)
+    k = model.chain
+    D1, D2 = k.D_rows
+    alpha, da = np.dot(((b1, b2), (db1, db2)), k.D_rows)
+    sc = np.sin(alpha + k.sin_cos_phase)                     # rows sin(alpha), cos(alpha)
+    # W [c, s] x [1, a_d, a_d^2, D_1, D_2]: rows Z..JZ2 of K up to signs and base offsets.
+    V = (sc[::-1, None, :] * np.array([k.ones, da, da * da, D1, D2])).reshape(10, -1)
     # K is stored scaled by sqrt(m_i) per link, so S = K K^T is the mass-weighted Gram matrix.
     K = np.empty((11, alpha.shape[0]))
-    K[ONE] = model.sqrt_masses
-    K[Z:] = np.dot(V, model.chain_weights_T) * model.chain_row_signs + model.chain_row_base
+    K[ONE] = k.sqrt_masses
+    K[Z:] = np.dot(V, k.weights_T) * k.row_signs + k.row_base
     S = np.dot(K, K.T).tolist()
-    rot = np.dot(model.inertia_xx_minus_zz * sc[0] * sc, model.ones_and_dalpha_dbeta).tolist()
+    rot = np.dot(k.inertia_xx_minus_zz * sc[0] * sc, k.ones_and_D).tolist()
     return ChainSums(S, rot[0], rot[1], math.cos(phi), math.sin(phi), dphi, db1, db2)

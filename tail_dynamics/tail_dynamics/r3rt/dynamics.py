@@ -29,11 +29,11 @@ def _terms(model: R3rtModel, cs: ChainSums):
     S, sc, ss = cs.S, cs.sc, cs.ss
     dphi = cs.dphi
     w2 = dphi * dphi
-    rotor = model.bend_rotor_inertia
+    rotor = model.chain.bend_rotor_inertia
     (r11, r12), (_, r22) = rotor
     SJX1, SJX2, SJZ1, SJZ2 = S[JX1], S[JX2], S[JZ1], S[JZ2]
     m12 = SJX1[JX2] + SJZ1[JZ2] + r12
-    M = np.array([[S[X][X] + model.izz_sum + ss[0], 0.0, 0.0],
+    M = np.array([[S[X][X] + model.chain.izz_sum + ss[0], 0.0, 0.0],
                   [0.0, SJX1[JX1] + SJZ1[JZ1] + r11, m12],
                   [0.0, m12, SJX2[JX2] + SJZ2[JZ2] + r22]])
     # Roll row: d(M_phiphi)/dt dphi; bending rows: J^T m (bias acceleration including

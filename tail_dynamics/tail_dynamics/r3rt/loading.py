@@ -45,11 +45,11 @@ def _base_wrench(model: R3rtModel, cs: ChainSums, qdd):
     db1, db2 = cs.db1, cs.db2
     B_sum = -sc[0]
     B_da = -(sc[1] * db1 + sc[2] * db2)
-    k1, k2 = model.gyro_dbeta
-    y1, y2 = model.iyy_dbeta
+    k1, k2 = model.chain.gyro_D
+    y1, y2 = model.chain.iyy_D
     mx = dphi * (k1 * db1 + k2 * db2 + 2.0 * (ss[1] * db1 + ss[2] * db2)) + ddphi * B_sum - zfy
     my = y1 * ddb1 + y2 * ddb2 + w2 * B_sum + zfx - xfz
-    mz = ddphi * (model.izz_sum + ss[0]) - 2.0 * dphi * B_da + xfy
+    mz = ddphi * (model.chain.izz_sum + ss[0]) - 2.0 * dphi * B_da + xfy
     # Rotate to the tail frame, move the moment to the tail frame origin, add the housing.
     Fx, Fy = cphi * fx - sphi * fy, sphi * fx + cphi * fy
     px, py, pz = model.p_T0_jnt.tolist()

@@ -1,8 +1,8 @@
 """R3RT model parameters (Table 6.1) as a frozen, SI-valued model object.
 
-:class:`R3rtModel` holds the physical parameters; the arrays the vectorized
-algorithms need (per-link masses and inertias over the 13 links, the gear
-coupling, the planar chain weights) are derived once in ``__post_init__`` so
+:class:`R3rtModel` holds the physical parameters; what the algorithms need
+per link (masses and inertias of links 0..12, the bend map D, the constants of
+the fast path in :mod:`.chain`) is derived once in ``__post_init__``, so
 ``dataclasses.replace(model, m_link=...)`` gives a consistent perturbed model.
 """
 from __future__ import annotations
@@ -83,24 +83,11 @@ class R3rtModel:
     m_RH: float
     p_RH_COM: np.ndarray
     gravity: float
-    # Derived arrays over links 0..12 (see module doc); not constructor arguments.
+    # Derived over links 0..12 (see module doc); not constructor arguments.
     masses: np.ndarray = field(init=False, repr=False)
     inertias: np.ndarray = field(init=False, repr=False)
     dalpha_dbeta: np.ndarray = field(init=False, repr=False)
-    chain_weights: np.ndarray = field(init=False, repr=False)
-    dalpha_dbeta_rows: np.ndarray = field(init=False, repr=False)
-    chain_weights_T: np.ndarray = field(init=False, repr=False)
-    chain_row_signs: np.ndarray = field(init=False, repr=False)
-    chain_row_base: np.ndarray = field(init=False, repr=False)
-    sqrt_masses: np.ndarray = field(init=False, repr=False)
-    sin_cos_phase: np.ndarray = field(init=False, repr=False)
-    ones: np.ndarray = field(init=False, repr=False)
-    inertia_xx_minus_zz: np.ndarray = field(init=False, repr=False)
-    ones_and_dalpha_dbeta: np.ndarray = field(init=False, repr=False)
-    bend_rotor_inertia: tuple = field(init=False, repr=False)
-    iyy_dbeta: tuple = field(init=False, repr=False)
-    gyro_dbeta: tuple = field(init=False, repr=False)
-    izz_sum: float = field(init=False, repr=False)
+    chain: object = field(init=False, repr=False)      # chain.ChainConstants of the fast path
 
     def __post_init__(self):
         for key in ("p_T0_jnt", "p_01_jnt", "p_0_JC", "I_0", "I_link", "p_RH_COM"):
@@ -127,39 +114,11 @@ class R3rtModel:
         # alpha_i = cumulative bend of link i relative to link 0 = D_i . [beta_1, beta_2]
         idx = np.arange(N_LINKS)
         D = np.column_stack([np.minimum(idx, n), np.maximum(idx - n, 0)]).astype(float)
-        # Planar COM position of link i in link 0's frame (Eqs. 6.8-6.9):
-        # (x, z)_i = base_i + sum_k W_ik (sin alpha_k, cos alpha_k), W_ik = L_JJ (k < i), L_JC (k = i).
-        W = np.tril(np.full((N_LINKS, N_LINKS), float(self.L_JJ)), -1)
-        np.fill_diagonal(W, self.L_JC)
-        W[0, :] = 0.0
-        W[:, 0] = 0.0
-        # chain.py rows W.[c, c a_d, c a_d^2, c D_1, c D_2, s, s a_d, s a_d^2, s D_1, s D_2]
-        # are [z, x_d, -z_dd, dx/db_1, dx/db_2, x, -z_d, -x_dd, -dz/db_1, -dz/db_2] less the base
-        # offsets; K holds them with signs fixed and offsets added, each link scaled by sqrt(m_i).
-        sqrt_m = np.sqrt(masses)
-        row_base = np.zeros((10, N_LINKS))
-        row_base[0] = self.p_01_jnt[2]
-        row_base[0, 0] = self.p_0_JC[2]
-        row_base[5] = self.p_01_jnt[0]
-        row_base[5, 0] = self.p_0_JC[0]
-        row_base *= sqrt_m
-        row_signs = np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0])[:, None]
-        Ixx, Iyy, Izz = inertias.T
-        for key, arr in (("masses", masses), ("inertias", inertias), ("dalpha_dbeta", D),
-                         ("chain_weights", W), ("dalpha_dbeta_rows", np.ascontiguousarray(D.T)),
-                         ("chain_weights_T", np.ascontiguousarray((W * sqrt_m[:, None]).T)), ("chain_row_signs", row_signs),
-                         ("chain_row_base", row_base), ("sqrt_masses", sqrt_m),
-                         ("sin_cos_phase", np.array([[0.0], [np.pi / 2]])), ("ones", np.ones(N_LINKS)),
-                         ("inertia_xx_minus_zz", Ixx - Izz),
-                         ("ones_and_dalpha_dbeta", np.column_stack([np.ones(N_LINKS), D]))):
+        for key, arr in (("masses", masses), ("inertias", inertias), ("dalpha_dbeta", D)):
             arr.setflags(write=False)
             object.__setattr__(self, key, arr)
-        # Constant rotational sums (see chain.py): bending-axis inertia mapped to the betas,
-        # sum I_yy D_i, sum (I_zz - I_xx - I_yy) D_i and sum I_zz.
-        object.__setattr__(self, "bend_rotor_inertia", tuple(map(tuple, ((D.T * Iyy) @ D).tolist())))
-        object.__setattr__(self, "iyy_dbeta", tuple((Iyy @ D).tolist()))
-        object.__setattr__(self, "gyro_dbeta", tuple(((Izz - Ixx - Iyy) @ D).tolist()))
-        object.__setattr__(self, "izz_sum", float(Izz.sum()))
+        from .chain import chain_constants      # chain.py builds on this module
+        object.__setattr__(self, "chain", chain_constants(self))
 
     @property
     def masses_sum(self) -> float:
