@@ -3,7 +3,9 @@
 Figures: ``r3rt_model_us`` (median of one evaluation of M, C q_d, g and the base
 wrench, :func:`~tail_dynamics.r3rt.dynamics_and_base_wrench`),
 ``pinocchio_r3rt_chain_us`` (crba + rnea on the equivalent 13-joint chain of
-:mod:`~tail_dynamics.r3rt.pinocchio_chain`) and their ratio (target <= 10).
+:mod:`~tail_dynamics.r3rt.pinocchio_chain`) and their ratio (target <= 10);
+for information also ``r3rt_dynamics_terms_us`` and ``r3rt_base_wrench_us``
+(the two single functions, each doing its own chain evaluation).
 The two are sampled in alternating blocks so machine load affects both alike.
 """
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..r3rt import dynamics_and_base_wrench, gear_coupling, load_r3rt
+from ..r3rt import base_wrench, dynamics_and_base_wrench, dynamics_terms, gear_coupling, load_r3rt
 from ..r3rt.pinocchio_chain import build_pinocchio_chain
 from .timing import sample_times
 
@@ -38,8 +40,11 @@ def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
         ref_t.append(sample_times(reference, repeats, warmup=20))
     ours_us = float(np.median(np.concatenate(ours_t)) * 1e6)
     ref_us = float(np.median(np.concatenate(ref_t)) * 1e6)
+    terms_us = float(np.median(sample_times(lambda: dynamics_terms(model, q, qd), repeats)) * 1e6)
+    wrench_us = float(np.median(sample_times(lambda: base_wrench(model, q, qd, qdd), repeats)) * 1e6)
     return {"r3rt_model_us": ours_us, "pinocchio_r3rt_chain_us": ref_us,
-            "r3rt_model_ratio_vs_pinocchio": ours_us / ref_us}
+            "r3rt_model_ratio_vs_pinocchio": ours_us / ref_us,
+            "r3rt_dynamics_terms_us": terms_us, "r3rt_base_wrench_us": wrench_us}
 
 
 if __name__ == "__main__":
