@@ -63,7 +63,11 @@ def _base_wrench(model: R3rtModel, cs: ChainSums, qdd):
 
 
 def base_wrench(model: R3rtModel, q, qd, qdd):
-    """(F_T [N], M_T [N m]) on the rigid housing, tail frame, about its origin (Eqs. 6.33-6.35)."""
+    """(F_T [N], M_T [N m]) of Eqs. 6.33-6.35, tail frame, moment about the tail frame origin.
+
+    Held still, F_T = +(total weight) x_T: the load the mount applies to the housing.
+    The tail loads the robot (or load cell) with -F_T, -M_T.
+    """
     return _base_wrench(model, chain_sums(model, q, qd), qdd)
 
 
