@@ -2,18 +2,22 @@
 
 Every expected value comes from an independent calculation written here:
 Euler-Bernoulli cantilever formulas, Rayleigh's method, and a linear
-Euler-Bernoulli integration of the prototypes' bending moment.  Tolerances:
-the reference uses 3 elements per 30 mm subsegment, whose measured
-discretization error is below 1 % in sag and 0.3 % in frequency, and the
-prototypes sag by ~8 % of their length, so geometric nonlinearity (ignored by
-the linear checks) adds up to ~1 %.
+Euler-Bernoulli integration of the prototypes' bending moment.  Measured with
+the default discretization (3 elements per 30 mm subsegment): bare core sag
++0.3 %, first frequency -0.5 %; tip-mass cantilever sag -0.1 %, frequency
++0.1 %; prototypes' disk sag within 0.4 % of the tip sag of linear EB (the
+~8 %-of-length sag makes linear theory over-predict slightly), first
+frequency -0.1 % (cable) and -0.8 % (rod) from Rayleigh's upper bound.
+Tolerances leave about a factor two on those.
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
+from tail_dynamics.continuum import params as continuum_params
 from tail_dynamics.continuum import reference_rod as rr
+from tail_dynamics.params import config_dir, load_parameters
 
 G = 9.81
 BETA1 = 1.8751040687  # first root of 1 + cos(b) cosh(b) = 0
@@ -35,13 +39,37 @@ def test_core_geometry_from_table():
     assert model.length == pytest.approx(0.240)
 
 
+_FIELDS = ("core_diameter", "bending_stiffness", "torsional_stiffness", "line_density",
+           "point_mass", "point_inertia_radial", "point_inertia_axial", "gravity")
+
+
+@pytest.mark.parametrize("kind, table", [("cable", rr.TABLE_4_1_CABLE), ("rod", rr.TABLE_4_3_ROD)])
+def test_config_and_lumped_model_give_the_table_reference(kind, table):
+    """Two transcriptions of Tables 4.1/4.3 agree: this module's dicts and
+    ros_ws/config/continuum_<kind>.yaml, read as SI values or as the lumped
+    model's ContinuumModel."""
+    expected = rr.reference_model(table)
+    values = load_parameters(config_dir() / f"continuum_{kind}.yaml", continuum_params.SCHEMAS[kind])
+    for source in (values, continuum_params.load_model(kind)):
+        model = rr.reference_model(source)
+        for name in _FIELDS:
+            np.testing.assert_allclose(getattr(model, name), getattr(expected, name), rtol=1e-9,
+                                       err_msg=name)
+
+
 @pytest.mark.parametrize("table", [rr.TABLE_4_1_CABLE, rr.TABLE_4_3_ROD])
 def test_simulated_mass_equals_table_total(table):
-    """Rod material plus disk point masses in the PyElastica rod = 8 m_bdy."""
+    """Rod material plus disk point masses in the PyElastica rod = 8 m_bdy.
+
+    Nodes 0 and 1 (ghost element behind the base, and the base) are clamped;
+    of the real rod, only the half element lumped on the base node is not free.
+    """
     model = rr.reference_model(table)
     sim = rr.build_simulation(model)
-    expected = np.sum(np.broadcast_to(np.repeat(table["m_bdy"], 8 // np.size(table["m_bdy"])), 8))
-    assert np.sum(sim.rod.mass) == pytest.approx(expected, rel=1e-12)
+    expected = 8 * np.mean(table["m_bdy"])
+    dl = model.subsegment_length / rr.DEFAULT_DISCRETIZATION.elements_per_subsegment
+    free = np.sum(sim.rod.mass[2:]) + 0.5 * model.line_density[0] * dl
+    assert free == pytest.approx(expected, rel=1e-12)
     # disks sit on the nodes at s_i = i L0
     np.testing.assert_allclose(sim.disk_positions()[:, 2], 0.030 * np.arange(1, 9), atol=1e-12)
 
@@ -51,7 +79,7 @@ def test_bare_cantilever_static_tip_deflection(bare):
     ei, mu, length = _beam_constants(bare)
     expected = mu * G * length**4 / (8.0 * ei)
     tip = rr.static_sag(bare, damping_rate=160.0)[-1]
-    assert -tip[0] == pytest.approx(expected, rel=0.02)
+    assert -tip[0] == pytest.approx(expected, rel=0.01)
     assert abs(tip[1]) < 1e-12
 
 
@@ -59,7 +87,7 @@ def test_bare_cantilever_first_frequency(bare):
     """f1 = 1.875^2 / (2 pi L^2) sqrt(E I / (rho A))."""
     ei, mu, length = _beam_constants(bare)
     expected = BETA1**2 / (2.0 * np.pi * length**2) * np.sqrt(ei / mu)
-    assert rr.first_natural_frequency(bare, duration=0.3) == pytest.approx(expected, rel=0.02)
+    assert rr.first_natural_frequency(bare, duration=0.3) == pytest.approx(expected, rel=0.01)
 
 
 def test_tip_mass_cantilever_static_and_rayleigh_frequency():
@@ -71,9 +99,9 @@ def test_tip_mass_cantilever_static_and_rayleigh_frequency():
     tip_mass = 2.0 * core_mass
     model = rr.bare_cantilever(rr.TABLE_4_1_CABLE, tip_mass=tip_mass)
     w_expected = tip_mass * G * length**3 / (3 * ei) + mu * G * length**4 / (8 * ei)
-    assert -rr.static_sag(model, damping_rate=80.0)[-1, 0] == pytest.approx(w_expected, rel=0.02)
+    assert -rr.static_sag(model, damping_rate=80.0)[-1, 0] == pytest.approx(w_expected, rel=0.01)
     f_expected = np.sqrt(3 * ei / (length**3 * (tip_mass + 33.0 / 140.0 * core_mass))) / (2 * np.pi)
-    assert rr.first_natural_frequency(model, duration=0.5) == pytest.approx(f_expected, rel=0.02)
+    assert rr.first_natural_frequency(model, duration=0.5) == pytest.approx(f_expected, rel=0.01)
 
 
 def _euler_bernoulli_sag(model: rr.RodReferenceModel, n: int = 4801):
@@ -113,7 +141,7 @@ def test_prototype_sag_matches_euler_bernoulli_superposition(prototype):
     """Per-disk sag of both prototypes vs a linear EB integration of the same loads."""
     _, _, _, w_disks, _ = _euler_bernoulli_sag(prototype)
     sag = rr.static_sag(prototype)
-    np.testing.assert_allclose(-sag[:, 0], w_disks, rtol=0, atol=0.02 * w_disks[-1])
+    np.testing.assert_allclose(-sag[:, 0], w_disks, rtol=0, atol=0.01 * w_disks[-1])
     assert np.max(np.abs(sag[:, 1])) < 1e-12
 
 
@@ -127,7 +155,7 @@ def test_prototype_first_frequency_matches_rayleigh(prototype):
     kinetic = (np.trapezoid(mu * w**2, s) + np.sum(prototype.point_mass * w_d**2)
                + np.sum(prototype.point_inertia_radial * slope_d**2))
     f_rayleigh = np.sqrt(work / kinetic) / (2 * np.pi)
-    assert rr.first_natural_frequency(prototype) == pytest.approx(f_rayleigh, rel=0.02)
+    assert rr.first_natural_frequency(prototype) == pytest.approx(f_rayleigh, rel=0.015)
 
 
 def test_penalty_stiffness_does_not_bias_sag():

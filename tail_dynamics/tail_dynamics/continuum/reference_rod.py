@@ -308,29 +308,39 @@ class RodSimulation:
         return float(np.max(np.linalg.norm(self.rod.velocity_collection, axis=0)))
 
 
-def _element_values(per_subsegment: np.ndarray, m: int) -> np.ndarray:
-    return np.repeat(per_subsegment, m)
-
-
 def build_simulation(model: RodReferenceModel,
                      disc: RodDiscretization = DEFAULT_DISCRETIZATION,
                      damping_rate: float = 0.0) -> RodSimulation:
     """Straight clamped rod with disks attached, gravity on, ready to step.
+
+    Clamp: the rod starts one element *behind* the base, at ``z = -dl``; that
+    ghost element (nodes 0 and 1, director 0) is held fixed, and the joint at
+    the base node (``s = 0``) is given the compliance of the real half-cell
+    ``[0, dl/2]`` (bending stiffness ``2 EI``).  Every real element then
+    rotates by the integral of ``M/EI`` up to its midpoint, as the chord of an
+    Euler-Bernoulli beam does.  (PyElastica's usual clamp, holding the first
+    real element, leaves ``[0, dl]`` straight: -12 % sag at disk 1 and -8 %
+    at the tip with 10 mm elements.)
 
     ``damping_rate`` (1/s) adds PyElastica's AnalyticalLinearDamper with a
     uniform constant (mass-proportional damping: every mode decays at
     ``damping_rate/2``), used only to relax to the static equilibrium.
     """
     m = disc.elements_per_subsegment
-    n_elem = model.n_subsegments * m
+    n_elem = model.n_subsegments * m + 1           # + ghost element behind the base
     dl = model.subsegment_length / m
     rod = ea.CosseratRod.straight_rod(
-        n_elem, np.zeros(3), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]),
-        model.length, model.core_diameter / 2.0, model.density,
-        youngs_modulus=model.youngs_modulus, shear_modulus=model.shear_modulus)
+        n_elem, np.array([0.0, 0.0, -dl]), np.array([0.0, 0.0, 1.0]),
+        np.array([1.0, 0.0, 0.0]), model.length + dl, model.core_diameter / 2.0,
+        model.density, youngs_modulus=model.youngs_modulus,
+        shear_modulus=model.shear_modulus)
+
+    def per_element(per_subsegment: np.ndarray) -> np.ndarray:
+        values = np.repeat(per_subsegment, m)
+        return np.concatenate([values[:1], values])  # ghost copies subsegment 1
 
     # Rod material per element (bundle of core and, if any, actuation rods).
-    mu = _element_values(model.line_density, m)
+    mu = per_element(model.line_density)
     area = mu / model.density
     radius_of_gyration_sq = model.core_diameter**2 / 16.0   # solid round strand
     rod.mass[:] = 0.0
@@ -344,22 +354,18 @@ def build_simulation(model: RodReferenceModel,
     shear[0, 0] = shear[1, 1] = disc.shear_penalty * _SHEAR_COEFFICIENT * model.shear_modulus * area
     shear[2, 2] = disc.axial_penalty * model.youngs_modulus * area
     rod.shear_matrix[:] = shear
-    # Bending/twist at the n_elem-1 interior (Voronoi) nodes: mean of the neighbours.
-    ei = _element_values(model.bending_stiffness, m)
-    gj = _element_values(model.torsional_stiffness, m)
+    # Bending/twist at the interior (Voronoi) nodes 1..n_elem-1: mean of the
+    # neighbouring elements; the base joint (node 1) holds only [0, dl/2].
+    ei, gj = per_element(model.bending_stiffness), per_element(model.torsional_stiffness)
     bend = np.zeros((3, 3, n_elem - 1))
     bend[0, 0] = bend[1, 1] = 0.5 * (ei[1:] + ei[:-1])
     bend[2, 2] = 0.5 * (gj[1:] + gj[:-1])
-    # Clamp: element 0 is held, so the first Voronoi domain [dl/2, 3dl/2] is
-    # the first compliant stretch and [0, dl/2] would stay rigid (an O(dl)
-    # shortening of the cantilever: -8 % tip sag at dl = 10 mm).  Let the first
-    # joint carry the compliance of [0, 3dl/2] instead.
-    bend[..., 0] *= 2.0 / 3.0
+    bend[..., 0] *= 2.0
     rod.bend_matrix[:] = bend
 
-    # Disks: point mass on node i*m, rotational inertia split over the two
-    # elements meeting there (all of it on the last element for the tip disk).
-    disk_nodes = m * np.arange(1, model.n_subsegments + 1)
+    # Disks: point mass on the node at s_i = i L0, rotational inertia split
+    # over the two elements meeting there (all on the last element at the tip).
+    disk_nodes = 1 + m * np.arange(1, model.n_subsegments + 1)
     rod.mass[disk_nodes] += model.point_mass
     for node, i_rad, i_ax in zip(disk_nodes, model.point_inertia_radial,
                                  model.point_inertia_axial):
@@ -370,11 +376,12 @@ def build_simulation(model: RodReferenceModel,
             inertia[1, 1, e] += share * i_rad
             inertia[2, 2, e] += share * i_ax
     rod.mass_second_moment_of_inertia[:] = inertia
-    rod.inv_mass_second_moment_of_inertia[:] = np.linalg.inv(inertia.transpose(2, 0, 1)).transpose(1, 2, 0)
+    rod.inv_mass_second_moment_of_inertia[:] = np.linalg.inv(
+        inertia.transpose(2, 0, 1)).transpose(1, 2, 0)
 
     sim = _Simulator()
     sim.append(rod)
-    sim.constrain(rod).using(ea.OneEndFixedBC, constrained_position_idx=(0,),
+    sim.constrain(rod).using(ea.FixedConstraint, constrained_position_idx=(0, 1),
                              constrained_director_idx=(0,))
     sim.add_forcing_to(rod).using(ea.GravityForces, acc_gravity=np.asarray(model.gravity, float))
     if damping_rate > 0.0:
