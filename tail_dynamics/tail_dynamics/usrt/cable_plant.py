@@ -15,8 +15,14 @@ Two ways to drive it, one step function (:func:`plant_step`):
   ``T_min`` is the preload a spool holds at zero error, so a passive cable does not
   go slack (section 5.2.2).  Chapter 6 plans ``s_k = delta_k,des`` kinematically.
 
-Integration: classical Runge-Kutta 4 over ``dt`` in ``substeps`` equal sub-steps,
-all inside one compiled kernel.
+Integration (:func:`semi_implicit_euler`, one compiled kernel per step):
+symplectic Euler with the damping taken linearly implicit, as MuJoCo's Euler
+integrator does.  The light links (I ~ 5e-5 kg m^2) and the joint and cable
+damping make over-damped internal modes with rates up to ~7500 1/s, which an
+explicit Runge-Kutta 4 at 1 kHz cannot take (its real-axis limit is 2.8/dt);
+treated implicitly they are unconditionally stable, and the remaining
+elastic/cable oscillations (up to ~1400 rad/s) satisfy the symplectic-Euler
+bound omega dt < 2 at dt = 1 ms.
 """
 from __future__ import annotations
 
@@ -27,9 +33,10 @@ from numba import njit
 from scipy.optimize import root
 
 from ._linalg import matvec
-from .dynamics import accelerations, check_tensions, forward_dynamics_kernel, terms_kernel
-from .kinematics import OK, as_state, raise_for_status
-from .params import P_CC, P_KC, P_TMIN, UsrtModel
+from .dynamics import (accelerations, check_tensions, forward_dynamics_kernel, solve_spd,
+                       terms_kernel)
+from .kinematics import OK, as_state, check_state, raise_for_status
+from .params import N_JOINTS, P_CC, P_CDMP, P_KC, P_TMIN, UsrtModel
 
 @njit(cache=True)
 def spool_tensions(P, delta, delta_dot, s, s_dot):
@@ -55,37 +62,47 @@ def acceleration(P, q, qd, spool, cmd, cmd_rate):
 
 
 @njit(cache=True)
-def rk4(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
-    """RK4 over dt with the command moving as cmd + t cmd_rate (the spools' motion).
+def semi_implicit_euler(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
+    """Symplectic Euler with linearly implicit damping over dt (module doc).
 
+    Per sub-step h: (M + h B) (qd+ - qd) = h (T u - C qd - d - k - g), q+ = q + h qd+,
+    with B the velocity Jacobian of the joint damping (Eqs. 6.53, 6.80: c_j on
+    phi_j, c_j cos^2 phi_j on theta_j) plus c_cable J_k^T J_k for every taut cable.
     Returns status, q, qd and the tensions at the start of the step.
     """
+    n = 12
     h = dt / substeps
     u0 = np.zeros(6)
-    for n in range(substeps):
-        s0 = cmd + (n * h) * cmd_rate
-        s1 = s0 + (0.5 * h) * cmd_rate
-        s2 = s0 + h * cmd_rate
-        st, a1, u = acceleration(P, q, qd, spool, s0, cmd_rate)
-        if n == 0:
+    s = cmd.copy()
+    for step in range(substeps):
+        status, M, cqd, d, k, g, T, delta, J = terms_kernel(P, q, qd)
+        if status != OK:
+            return status, q, qd, u0
+        if spool:
+            u = spool_tensions(P, delta, matvec(J, qd), s, cmd_rate)
+        else:
+            u = cmd.copy()
+        if step == 0:
             u0 = u
-        if st != OK:
-            return st, q, qd, u0
-        v2 = qd + 0.5 * h * a1
-        st, a2, _ = acceleration(P, q + 0.5 * h * qd, v2, spool, s1, cmd_rate)
-        if st != OK:
-            return st, q, qd, u0
-        v3 = qd + 0.5 * h * a2
-        st, a3, _ = acceleration(P, q + 0.5 * h * v2, v3, spool, s1, cmd_rate)
-        if st != OK:
-            return st, q, qd, u0
-        v4 = qd + h * a3
-        st, a4, _ = acceleration(P, q + h * v3, v4, spool, s2, cmd_rate)
-        if st != OK:
-            return st, q, qd, u0
-        q = q + (h / 6.0) * (qd + 2.0 * v2 + 2.0 * v3 + v4)
-        qd = qd + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
-    return OK, q, qd, u0
+        rhs = matvec(T, u) - cqd - d - k - g
+        A = M.copy()
+        for j in range(N_JOINTS):
+            c = P[P_CDMP + j]
+            cphi = np.cos(q[j])
+            A[j, j] += h * c
+            A[N_JOINTS + j, N_JOINTS + j] += h * c * cphi * cphi
+        if spool:
+            for kk in range(6):
+                if u[kk] > 0.0:
+                    hc = h * P[P_CC]
+                    for r in range(n):
+                        for c2 in range(n):
+                            A[r, c2] += hc * J[kk, r] * J[kk, c2]
+        qd = qd + h * solve_spd(A, rhs)
+        q = q + h * qd
+        s = s + h * cmd_rate
+    status = check_state(P, q)
+    return status, q, qd, u0
 
 
 # Entry points called from Python, one per input kind: a kernel taking the kind as
@@ -93,12 +110,12 @@ def rk4(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
 # dispatcher then resolves every call in Python (tens of us per call).
 @njit(cache=True)
 def step_tensions_kernel(P, q, qd, dt, substeps, u):
-    return rk4(P, q, qd, dt, substeps, False, u, np.zeros(6))
+    return semi_implicit_euler(P, q, qd, dt, substeps, False, u, np.zeros(6))
 
 
 @njit(cache=True)
 def step_spool_kernel(P, q, qd, dt, substeps, s, s_dot):
-    return rk4(P, q, qd, dt, substeps, True, s, s_dot)
+    return semi_implicit_euler(P, q, qd, dt, substeps, True, s, s_dot)
 
 
 @njit(cache=True)
@@ -134,6 +151,9 @@ def _command(tensions, spool_position, spool_velocity):
 def plant_step(model: UsrtModel, q, qd, dt: float, *, tensions=None, spool_position=None,
                spool_velocity=None, substeps: int = 1) -> PlantStep:
     """Advance the tail by dt under cable tensions (N) or spool commands (m, m/s).
+
+    Tensions are held over the step; spools move from ``spool_position`` at
+    ``spool_velocity`` (zero if not given).
 
     Raises ValueError on a bad command or when the state leaves the model's
     physical range (NaN, bending beyond ``beta_max_state``).
@@ -177,3 +197,39 @@ def static_equilibrium(model: UsrtModel, spool_position, q_guess=None) -> np.nda
     if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6:
         raise RuntimeError(f"USRT static_equilibrium did not converge: {sol.message}")
     return sol.x
+
+
+class SpoolRun(NamedTuple):
+    """A simulated run of the spool-commanded plant, one row per sample."""
+
+    t: np.ndarray          #: (N,) s
+    q: np.ndarray          #: (N,12) rad
+    qd: np.ndarray         #: (N,12) rad/s
+    qdd: np.ndarray        #: (N,12) rad/s^2
+    tensions: np.ndarray   #: (N,6) N
+
+
+def simulate_spools(model: UsrtModel, t, spool_position, spool_velocity, q0, qd0=None,
+                    substeps: int = 1) -> SpoolRun:
+    """Step the plant through spool commands sampled at the uniform times t (section 6.2.5)."""
+    t = np.asarray(t, dtype=float)
+    s, sd = np.asarray(spool_position, dtype=float), np.asarray(spool_velocity, dtype=float)
+    if t.ndim != 1 or len(t) < 2 or s.shape != (len(t), 6) or sd.shape != (len(t), 6):
+        raise ValueError("simulate_spools: need t (N,) and spool commands (N, 6)")
+    dt = t[1] - t[0]
+    if not np.allclose(np.diff(t), dt):
+        raise ValueError("simulate_spools: t must be uniformly spaced")
+    N = len(t)
+    q = np.empty((N, 12))
+    qd = np.empty((N, 12))
+    qdd = np.empty((N, 12))
+    u = np.empty((N, 6))
+    q[0] = as_state(q0, "q0")
+    qd[0] = np.zeros(12) if qd0 is None else as_state(qd0, "qd0")
+    for i in range(N - 1):
+        q[i + 1], qd[i + 1], _ = plant_step(model, q[i], qd[i], dt, spool_position=s[i],
+                                            spool_velocity=sd[i], substeps=substeps)
+    for i in range(N):
+        qdd[i], u[i] = plant_acceleration(model, q[i], qd[i], spool_position=s[i],
+                                          spool_velocity=sd[i])
+    return SpoolRun(t, q, qd, qdd, u)

@@ -1,0 +1,154 @@
+"""USRT equations of motion (Eq. 6.41) against Pinocchio, finite differences and virtual work."""
+import dataclasses
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from tail_dynamics.usrt import (base_wrench, cable_displacements, cable_velocities, dynamics_terms,
+                                elastic_potential, forward_dynamics, gravity_potential,
+                                inverse_dynamics, kinetic_energy, load_usrt, mass_matrix,
+                                transmission_matrix)
+from tail_dynamics.usrt.base_loading import R_LC_T
+
+MODEL = load_usrt()
+RNG = np.random.default_rng(20261213)
+# random states inside the joint workspace (some beyond beta_lim to exercise the limit)
+STATES = [RNG.uniform(-0.45, 0.45, 12) for _ in range(4)] + [np.full(12, 0.45)]
+RATES = [RNG.uniform(-3, 3, 12) for _ in STATES]
+# Pinocchio joint order (pitch_1, yaw_1, pitch_2, ...) -> ours [phi_1..6, theta_1..6]
+PIN_ORDER = np.array([i for j in range(6) for i in (j, 6 + j)])
+
+
+def pinocchio_chain(m):
+    """The same 12-joint chain: per universal joint RY (pitch) then RX (yaw), Eq. 6.43."""
+    model = pin.Model()
+    parent = 0
+    for j in range(6):
+        offset = m.p_01_jnt if j == 0 else np.array([0.0, 0.0, m.L_JJ])
+        jp = model.addJoint(parent, pin.JointModelRY(), pin.SE3(np.eye(3), offset), f"pitch_{j + 1}")
+        jy = model.addJoint(jp, pin.JointModelRX(), pin.SE3.Identity(), f"yaw_{j + 1}")
+        inertia = pin.Inertia(m.m_link[j], np.array([0.0, 0.0, m.L_JC]), np.diag(m.I_link[j]))
+        model.appendBodyToJoint(jy, inertia, pin.SE3.Identity())
+        parent = jy
+    model.gravity.linear = np.array([-m.gravity, 0.0, 0.0])   # gravity along -x_T (Eq. 6.73)
+    return model
+
+
+PIN = pinocchio_chain(MODEL)
+PIN_DATA = PIN.createData()
+
+
+def to_ours(v):
+    out = np.empty_like(v)
+    out[PIN_ORDER] = v
+    return out
+
+
+def rel(a, b):
+    return np.max(np.abs(a - b)) / np.max(np.abs(b))
+
+
+@pytest.mark.parametrize("i", range(len(STATES)))
+def test_rigid_body_terms_match_pinocchio(i):
+    q, qd = STATES[i], RATES[i]
+    qp, vp = q[PIN_ORDER], qd[PIN_ORDER]
+    Mp = pin.crba(PIN, PIN_DATA, qp)
+    Mp = np.triu(Mp) + np.triu(Mp, 1).T
+    g_pin = pin.computeGeneralizedGravity(PIN, PIN_DATA, qp)
+    cqd_pin = pin.rnea(PIN, PIN_DATA, qp, vp, np.zeros(12)) - g_pin
+    t = dynamics_terms(MODEL, q, qd)
+    M_ours_in_pin_order = t.M[np.ix_(PIN_ORDER, PIN_ORDER)]
+    assert rel(M_ours_in_pin_order, Mp) < 1e-9
+    assert rel(t.Cqd, to_ours(cqd_pin)) < 1e-9
+    assert rel(t.g, to_ours(g_pin)) < 1e-9
+
+
+@pytest.mark.parametrize("i", range(len(STATES)))
+def test_mass_matrix_symmetric_positive_definite(i):
+    M = mass_matrix(MODEL, STATES[i])
+    np.testing.assert_allclose(M, M.T, rtol=0, atol=1e-15)
+    assert np.linalg.eigvalsh(M).min() > 0
+    # kinetic energy from link velocities equals 1/2 qd^T M qd
+    qd = RATES[i]
+    assert kinetic_energy(MODEL, STATES[i], qd) == pytest.approx(0.5 * qd @ M @ qd, rel=1e-12)
+
+
+def central_gradient(f, q, h=1e-6):
+    grad = np.empty(12)
+    for r in range(12):
+        e = np.zeros(12)
+        e[r] = h
+        grad[r] = (f(q + e) - f(q - e)) / (2 * h)
+    return grad
+
+
+@pytest.mark.parametrize("i", range(len(STATES)))
+def test_elastic_and_gravity_vectors_are_potential_gradients(i):
+    q = STATES[i]
+    t = dynamics_terms(MODEL, q, np.zeros(12))
+    # O(h^2) central differences of energies ~1 J: error ~1e-9 of |k| ~ 1 N m
+    np.testing.assert_allclose(t.k, central_gradient(lambda x: elastic_potential(MODEL, x), q),
+                               rtol=0, atol=1e-7 * np.abs(t.k).max())
+    np.testing.assert_allclose(t.g, central_gradient(lambda x: gravity_potential(MODEL, x), q),
+                               rtol=0, atol=1e-7 * np.abs(t.g).max())
+
+
+def test_joint_limit_is_engaged_in_the_checked_states():
+    """Guard: the last state (beta = 36.7 deg > beta_lim) exercises the limit terms of Eq. 6.81."""
+    beta = np.arccos(np.cos(STATES[-1][:6]) * np.cos(STATES[-1][6:]))
+    assert np.all(beta > MODEL.beta_lim)
+
+
+@pytest.mark.parametrize("i", range(len(STATES)))
+def test_transmission_is_virtual_work_dual_of_cable_displacements(i):
+    q = STATES[i]
+    T = transmission_matrix(MODEL, q)
+    for k in range(6):
+        grad = central_gradient(lambda x: cable_displacements(MODEL, x)[k], q)
+        np.testing.assert_allclose(T[:, k], -grad, rtol=0, atol=1e-8)
+    # segment 1 cables do not act on joints 4-6 (Eq. 6.86); co-routed cables share columns there
+    np.testing.assert_array_equal(T[[3, 4, 5, 9, 10, 11], :3], 0.0)
+    np.testing.assert_allclose(T[[0, 1, 2, 6, 7, 8], 3:], T[[0, 1, 2, 6, 7, 8], :3], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(cable_velocities(MODEL, q, RATES[i]), -T.T @ RATES[i], atol=1e-14)
+
+
+def test_belt_friction_attenuates_along_the_tail():
+    """mu > 0: with the cable reeled in, tension across joint j is T_k exp(-mu sum of wraps)."""
+    fr = dataclasses.replace(MODEL, mu_friction=0.3)
+    q = np.radians(np.r_[10, 10, 10, 10, 10, 10, 5, 5, 5, 5, 5, 5])
+    T0, T1 = transmission_matrix(MODEL, q), transmission_matrix(fr, q)
+    ratio = T1[:6, 3] / T0[:6, 3]
+    assert ratio[0] == pytest.approx(1.0)
+    assert np.all(np.diff(ratio) < 0) and ratio[-1] > np.exp(-0.3 * np.pi)
+    # paying cable 4 out (delta_4 rising) reverses the sense: tension grows towards the tip
+    qd = -T0[:, 3] * 1.0         # d delta_4/dt = |T0[:,3]|^2 > 0
+    ratio_out = transmission_matrix(fr, q, qd)[:6, 3] / T0[:6, 3]
+    np.testing.assert_allclose(ratio_out, 1.0 / ratio, rtol=1e-12)
+
+
+@pytest.mark.parametrize("i", range(len(STATES)))
+def test_forward_and_inverse_dynamics_are_inverse(i):
+    q, qd = STATES[i], RATES[i]
+    u = np.array([5.0, 12.0, 3.0, 8.0, 5.0, 20.0])
+    qdd = forward_dynamics(MODEL, q, qd, u)
+    t = dynamics_terms(MODEL, q, qd)
+    np.testing.assert_allclose(inverse_dynamics(MODEL, q, qd, qdd), t.T @ u, rtol=0,
+                               atol=1e-10 * np.abs(t.T @ u).max())
+    np.testing.assert_allclose(t.M @ qdd + t.Cqd + t.d + t.k + t.g, t.T @ u, rtol=0,
+                               atol=1e-10 * np.abs(t.T @ u).max())
+
+
+@pytest.mark.parametrize("i", range(len(STATES)))
+def test_base_wrench_matches_pinocchio_joint_wrench(i):
+    """Eqs. 6.90-6.91 = link 0 weight + the wrench Pinocchio's RNEA passes through joint 1."""
+    q, qd = STATES[i], RATES[i]
+    qdd = RNG.uniform(-20, 20, 12)
+    pin.rnea(PIN, PIN_DATA, q[PIN_ORDER], qd[PIN_ORDER], qdd[PIN_ORDER])
+    pin.forwardKinematics(PIN, PIN_DATA, q[PIN_ORDER])   # joint placements oMi (f kept)
+    f1 = PIN_DATA.oMi[1].act(PIN_DATA.f[1])     # joint-1 subtree wrench, world frame at origin
+    weight0 = np.array([MODEL.m_0 * MODEL.gravity, 0, 0])
+    F = f1.linear + weight0
+    M = f1.angular + np.cross(MODEL.p_0_COM, weight0)
+    expected = np.concatenate([R_LC_T @ F, R_LC_T @ M])
+    np.testing.assert_allclose(base_wrench(MODEL, q, qd, qdd), expected, rtol=0, atol=1e-10)
