@@ -5,7 +5,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tail_dynamics.usrt import (base_wrench, cable_displacements, cable_velocities, dynamics_terms,
+from tail_dynamics.usrt import (base_wrench, link_kinematics, cable_displacements, cable_velocities, dynamics_terms,
                                 elastic_potential, forward_dynamics, gravity_potential,
                                 inverse_dynamics, kinetic_energy, load_usrt, mass_matrix,
                                 transmission_matrix)
@@ -152,3 +152,21 @@ def test_base_wrench_matches_pinocchio_joint_wrench(i):
     M = f1.angular + np.cross(MODEL.p_0_COM, weight0)
     expected = np.concatenate([R_LC_T @ F, R_LC_T @ M])
     np.testing.assert_allclose(base_wrench(MODEL, q, qd, qdd), expected, rtol=0, atol=1e-10)
+
+
+def test_frames_and_positions_match_pinocchio_forward_kinematics():
+    data = PIN.createData()
+    q = RNG.uniform(-0.5, 0.5, 12)
+    pin.forwardKinematics(PIN, data, q[PIN_ORDER])
+    kin = link_kinematics(MODEL, q)
+    for j in range(6):
+        yaw_joint = 2 * j + 2
+        np.testing.assert_allclose(kin.R[j + 1], data.oMi[yaw_joint].rotation, atol=1e-14)
+        np.testing.assert_allclose(kin.p_jnt[j], data.oMi[yaw_joint].translation, atol=1e-14)
+        np.testing.assert_allclose(kin.p_com[j + 1], data.oMi[yaw_joint].act(np.array([0, 0, MODEL.L_JC])),
+                                   atol=1e-14)
+    # universal joint axes stay orthogonal (Eqs. 6.45-6.46)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", kin.rho, kin.gamma), 0.0, atol=1e-15)
+    # beta_j is the angle between consecutive link z axes (Eq. 6.51)
+    zs = kin.R[:, :, 2]
+    np.testing.assert_allclose(kin.beta, np.arccos(np.einsum("ij,ij->i", zs[:-1], zs[1:])), atol=1e-7)
