@@ -63,31 +63,31 @@ class UsrtPlant:
         self.q, self.qd = out.q, out.qd
 
 
-def true_state(n: int) -> Callable:
+@dataclass
+class Sensing:
+    """How the controller sees the plant: ``measure`` makes a raw frame from the true state (the sensor
+    model, not timed), ``estimate`` turns it into a StateEstimate (timed with the control law)."""
+
+    measure: Callable
+    estimate: Callable
+
+
+def true_state(n: int) -> Sensing:
     """Sensing that hands the controller the plant's exact state (flags clear)."""
     ok = np.ones(n, dtype=bool)
-
-    def sense(t, k, q, qd):
-        return StateEstimate(t, q.copy(), qd.copy(), ok, ok, EstimateFlag.NONE)
-    return sense
+    return Sensing(lambda t, k, q, qd: (t, q.copy(), qd.copy()),
+                   lambda frame: StateEstimate(frame[0], frame[1], frame[2], ok, ok, EstimateFlag.NONE))
 
 
-def r3rt_sensing(params, rng: np.random.Generator | None) -> Callable:
+def r3rt_sensing(params, rng: np.random.Generator | None) -> Sensing:
     """Sensing through the R3RT sensor model (quantized encoders, noisy ESCON voltages) and estimator."""
-    estimator = R3rtEstimator(params)
-
-    def sense(t, k, q, qd):
-        return estimator.update(r3rt_frame(params, q, qd, t, k, rng))
-    return sense
+    return Sensing(lambda t, k, q, qd: r3rt_frame(params, q, qd, t, k, rng), R3rtEstimator(params).update)
 
 
-def usrt_sensing(model, geometry, params, rng: np.random.Generator | None, method: str = "exact") -> Callable:
+def usrt_sensing(model, geometry, params, rng: np.random.Generator | None, method: str = "exact") -> Sensing:
     """Sensing through the USRT sensor model (noisy distances and gyros) and estimator."""
     estimator = UsrtEstimator(geometry, params.stale_timeout, method=method)
-
-    def sense(t, k, q, qd):
-        return estimator.update(usrt_frame(model, geometry, params, q, qd, t, k, rng))
-    return sense
+    return Sensing(lambda t, k, q, qd: usrt_frame(model, geometry, params, q, qd, t, k, rng), estimator.update)
 
 
 @dataclass
@@ -106,7 +106,7 @@ class LoopLog:
     compute_time: np.ndarray  # [s] estimator + control law
 
 
-def run_closed_loop(plant, controller, reference: Callable[[float], Reference], sense: Callable,
+def run_closed_loop(plant, controller, reference: Callable[[float], Reference], sense: Sensing,
                     t_end: float, dt: float) -> LoopLog:
     """Simulate from t = 0 to t_end with control period dt; returns the log."""
     n = int(round(t_end / dt)) + 1
@@ -115,8 +115,9 @@ def run_closed_loop(plant, controller, reference: Callable[[float], Reference], 
     for k in range(n):
         t = k * dt
         ref = reference(t)
+        frame = sense.measure(t, k, plant.q, plant.qd)
         t0 = clock()
-        est = sense(t, k, plant.q, plant.qd)
+        est = sense.estimate(frame)
         out = controller.step(est, ref)
         elapsed = clock() - t0
         rows.append((t, plant.q.copy(), plant.qd.copy(), est.q.copy(), np.asarray(ref.position, float),

@@ -1,0 +1,1 @@
+"""Benchmarks of tail_control (run by ./ros_ws/bench.sh)."""

@@ -1,0 +1,90 @@
+"""Benchmark ``control``: one inner-loop step (estimator + control law) of each tail.
+
+Figures (microseconds, wall time of one call on this machine):
+usrt_control_step_us / _p99_us: UsrtEstimator.update on a sensor frame at a
+bent, moving state + UsrtController.step (Eqs. 7.36-7.45);
+r3rt_control_step_us / _p99_us: R3rtEstimator.update + R3rtController.step (Eq. 7.34);
+plus the model's dynamics_terms alone for each tail (the share of the step
+that belongs to the model) and the estimators alone.
+"""
+from __future__ import annotations
+
+import numpy as np
+from tail_dynamics import r3rt, usrt
+from tail_dynamics.benchmarks.timing import sample_times
+
+from ..config import load_control_parameters, load_sensor_parameters
+from ..control.common import Reference
+from ..control.r3rt import R3rtController
+from ..control.usrt import MU, UsrtController
+from ..estimation.frames import R3rtEncoderFrame, UsrtSensorFrame
+from ..estimation.r3rt import R3rtEstimator
+from ..estimation.r3rt import sensor_frame as r3rt_frame
+from ..estimation.usrt import UsrtEstimator
+from ..estimation.usrt_sensors import sensor_frame as usrt_frame
+from ..estimation.usrt_sensors import sensor_geometry
+
+REPEATS = 3000
+
+
+def _stats(fn) -> tuple[float, float]:
+    t = sample_times(fn, REPEATS, 200) * 1e6
+    return float(np.median(t)), float(np.percentile(t, 99))
+
+
+def _usrt() -> dict:
+    model = usrt.load_usrt()
+    _, control = load_control_parameters()
+    _, sensors = load_sensor_parameters()
+    geometry = sensor_geometry(sensors, model.beta_lim)
+    rng = np.random.default_rng(0)
+    q = np.radians(np.r_[np.full(6, 8.0), np.full(6, 12.0)])
+    qd = rng.uniform(-1, 1, 12)
+    frame = usrt_frame(model, geometry, sensors, q, qd, 0.0, 0, rng)
+    estimator, controller = UsrtEstimator(geometry, sensors.stale_timeout), UsrtController(model, control)
+    ref = Reference(MU @ q + 0.01, MU @ qd, np.ones(4))
+    k = [0]
+
+    def step():
+        k[0] += 1
+        est = estimator.update(UsrtSensorFrame(k[0] * 1e-3, k[0], frame.distances, frame.gyros))
+        return controller.step(est, ref)
+
+    def estimate_only():
+        k[0] += 1
+        return estimator.update(UsrtSensorFrame(k[0] * 1e-3, k[0], frame.distances, frame.gyros))
+
+    med, p99 = _stats(step)
+    return {"usrt_control_step_us": med, "usrt_control_step_p99_us": p99,
+            "usrt_estimator_us": _stats(estimate_only)[0],
+            "usrt_dynamics_terms_us": _stats(lambda: usrt.dynamics_terms(model, q, qd))[0]}
+
+
+def _r3rt() -> dict:
+    model = r3rt.load_r3rt()
+    control, _ = load_control_parameters()
+    sensors, _ = load_sensor_parameters()
+    q, qd = np.radians([30.0, 10.0, -5.0]), np.array([1.0, -0.5, 0.8])
+    frame = r3rt_frame(sensors, q, qd, 0.0, 0)
+    estimator, controller = R3rtEstimator(sensors), R3rtController(model, control)
+    ref = Reference(q + 0.01, qd, np.ones(3))
+    k = [0]
+
+    def step():
+        k[0] += 1
+        est = estimator.update(R3rtEncoderFrame(k[0] * 1e-3, k[0], frame.encoder_counts, frame.speed_voltages))
+        return controller.step(est, ref)
+
+    def estimate_only():
+        k[0] += 1
+        return estimator.update(R3rtEncoderFrame(k[0] * 1e-3, k[0], frame.encoder_counts, frame.speed_voltages))
+
+    med, p99 = _stats(step)
+    return {"r3rt_control_step_us": med, "r3rt_control_step_p99_us": p99,
+            "r3rt_estimator_us": _stats(estimate_only)[0],
+            "r3rt_dynamics_terms_us": _stats(lambda: r3rt.dynamics_terms(model, q, qd))[0]}
+
+
+def run() -> dict[str, float]:
+    """Flat named figures, see module doc."""
+    return {**_usrt(), **_r3rt()}

@@ -1,0 +1,1 @@
+"""Case studies of tail_control (see tail_dynamics.studies for the convention)."""
