@@ -21,5 +21,5 @@ saturation_velocity: [0.05, m/s]        # d_sat
 bending_damping: [4.0e-6, N m^2 s]      # c_bnd, Eq. 4.42
 torsion_damping: [4.5e-5, N m s/rad]    # c_tor, Eq. 4.42
 friction_iterations: [3, -]             # belt-friction iterations, Eqs. 4.43-4.45 (text: 3)
-# chosen: fixed RK4 step, stable below ~0.4 ms for this model (see doc/continuum.md)
+# chosen: fixed RK4 step; 0.2 ms already loses accuracy where cable friction saturates (doc/continuum.md)
 time_step: [0.1, ms]

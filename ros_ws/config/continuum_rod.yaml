@@ -22,5 +22,5 @@ bending_damping: [0.0, N m^2 s]         # c_bnd, Eq. 4.42
 # prescribed-geometry system is rank deficient on uniform arcs (see doc/continuum.md)
 contact_regularization: [1.0e-3, -]
 friction_iterations: [6, -]             # contact/friction iterations, Eqs. 4.49-4.58 (text: 6)
-# chosen: fixed RK4 step (see doc/continuum.md)
-time_step: [0.1, ms]
+# chosen: fixed RK4 step; tip error < 0.01 mm against 0.05 ms on the 10 N rod-1 step (doc/continuum.md)
+time_step: [0.4, ms]

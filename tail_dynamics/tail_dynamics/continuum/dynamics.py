@@ -17,11 +17,12 @@ which numpy's per-call overhead on 3-vectors cannot reach.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from ._jit import jit
 
 from .actuation import cable_loads, rod_loads
-from .kinematics import chain, cross, disk_positions
-from .loading import coupling_forces, generalized_from_disk_loads, gravity_forces, hole_offsets_local
+from .kinematics import add, axpy, chain, cross, disk_positions, dot, rot, scale, sub, wrench_projection
+from .linalg import cho_solve, cholesky
+from .loading import coupling_forces, hole_offsets_local
 from .params import ROD, ContinuumModel
 
 NO_FIXED_SATURATION = np.nan
@@ -38,46 +39,111 @@ def packed(model: ContinuumModel) -> tuple:
             int(model.friction_iterations), float(model.contact_regularization))
 
 
-@njit(cache=True)
-def _mass_and_bias(P, Rb, Jw, Jp, w, wd, acc):
+@jit
+def _body_inertia(Ri, a, b, I):
+    """Eq. 4.33: I = R diag(a, a, a + b) R^T = a E + b z z^T, into I."""
+    for r in range(3):
+        for c in range(3):
+            I[r, c] = b * Ri[r, 2] * Ri[c, 2]
+        I[r, r] += a
+
+
+@jit
+def _mass_matrix(P, R, p, Tw, Tv):
+    """M = sum_i m J_p^T J_p + J_w^T I J_w by composite inertias about the base origin.
+
+    M_cd = T_d . (I^C_j T_c) for columns c of subsegment j and d of subsegments <= j,
+    with I^C_j the spatial inertia of disks j..8 (Eqs. 4.31-4.33 in Eq. 4.4).
+    """
+    mass, Ixx, Izz, dofs = P[3], P[4], P[5], P[1]
+    n = Tw.shape[0]
+    nd = p.shape[0] - 1
+    M = np.empty((n, n))
+    Irot = np.zeros((3, 3))    # sum I_i - m_i [p_i]x^2
+    I = np.empty((3, 3))
+    mc = (0.0, 0.0, 0.0)       # sum m_i p_i
+    mt = 0.0
+    for j in range(nd, 0, -1):
+        m = mass[j - 1]
+        pj = (p[j, 0], p[j, 1], p[j, 2])
+        _body_inertia(R[j], Ixx[j - 1], Izz[j - 1] - Ixx[j - 1], I)
+        pp = dot(pj, pj)
+        for r in range(3):
+            for c in range(3):
+                Irot[r, c] += I[r, c] - m * pj[r] * pj[c]
+            Irot[r, r] += m * pp
+        mc = axpy(m, pj, mc)
+        mt += m
+        for c in range((j - 1) * dofs, j * dofs):
+            wc = (Tw[c, 0], Tw[c, 1], Tw[c, 2])
+            vc = (Tv[c, 0], Tv[c, 1], Tv[c, 2])
+            fa = add(rot(Irot, wc), cross(mc, vc))
+            fl = sub(scale(mt, vc), cross(mc, wc))
+            for d in range(c + 1):
+                val = dot(Tw[d], fa) + dot(Tv[d], fl)
+                M[c, d] = val
+                M[d, c] = val
+    return M
+
+
+@jit
+def _inertial_velocity_loads(P, R, w, wd, acc, F, Mm):
+    """Add the q_ddot = 0 part of Eqs. 4.31-4.32, -m a_b and -(I wd_b + w x I w), to F, Mm."""
     mass, Ixx, Izz = P[3], P[4], P[5]
-    n = Jw.shape[2]
-    M = np.zeros((n, n))
-    h = np.zeros(n)
-    for i in range(1, Jw.shape[0]):
-        Ri = Rb[i]
-        I0 = np.diag(np.array([Ixx[i - 1], Ixx[i - 1], Izz[i - 1]]))
-        I = Ri @ I0 @ Ri.T                                     # Eq. 4.33
-        m = mass[i - 1]
-        M += m * (Jp[i].T @ Jp[i]) + Jw[i].T @ (I @ Jw[i])
-        h += m * (Jp[i].T @ acc[i]) + Jw[i].T @ (I @ wd[i] + cross(w[i], I @ w[i]))
-    return M, h
+    I = np.empty((3, 3))
+    for i in range(1, w.shape[0]):
+        _body_inertia(R[i], Ixx[i - 1], Izz[i - 1] - Ixx[i - 1], I)
+        wi = (w[i, 0], w[i, 1], w[i, 2])
+        gyro = add(rot(I, (wd[i, 0], wd[i, 1], wd[i, 2])), cross(wi, rot(I, wi)))
+        for r in range(3):
+            F[i, r] -= mass[i - 1] * acc[i, r]
+            Mm[i, r] -= gyro[r]
 
 
-@njit(cache=True)
-def _terms(P, q, qd, u, sat_fixed):
-    """M, h, Q and the transmission state (tensions or contacts) at (q, q_dot)."""
-    is_rod, dofs, L0 = P[0], P[1], P[2]
-    R, p, Jw, Jp, w, v, wd, acc = chain(q, qd, L0, dofs)
-    M, h = _mass_and_bias(P, R, Jw, Jp, w, wd, acc)
-    Q = gravity_forces(Jp, P[3], P[11])
-    Q += coupling_forces(q, qd, L0, dofs, P[6], P[7], P[8], P[9], P[10], P[14], P[15])
+@jit
+def _active_loads(P, R, p, w, v, q, qd, u, sat_fixed):
+    """Gravity and actuation per disk (Eqs. 4.34, 4.47 / 4.59-4.60) and the transmission state."""
+    is_rod, L0 = P[0], P[2]
     if is_rod == 1:
         F, Mm, state, _, _ = rod_loads(R, p, q, qd, L0, P[9], P[10], u, P[12], P[13], P[16],
                                        sat_fixed, P[17])
     else:
         F, Mm, state, _ = cable_loads(R, p, w, v, P[9], u, P[12], P[13], P[16], sat_fixed)
-    Q += generalized_from_disk_loads(Jp, Jw, F, Mm)
+    mass, g = P[3], P[11]
+    for i in range(1, F.shape[0]):
+        F[i, 0] -= mass[i - 1] * g
+    return F, Mm, state
+
+
+@jit
+def _terms(P, q, qd, u, sat_fixed):
+    """M, h, Q and the transmission state (tensions or contacts) at (q, q_dot)."""
+    dofs, L0 = P[1], P[2]
+    R, p, w, v, wd, acc, Tw, Tv = chain(q, qd, L0, dofs)
+    M = _mass_matrix(P, R, p, Tw, Tv)
+    F, Mm, state = _active_loads(P, R, p, w, v, q, qd, u, sat_fixed)
+    Q = wrench_projection(p, Tw, Tv, F, Mm, dofs)
+    Q += coupling_forces(q, qd, L0, dofs, P[6], P[7], P[8], P[9], P[10], P[14], P[15])
+    Fi = np.zeros_like(F)
+    Mi = np.zeros_like(Mm)
+    _inertial_velocity_loads(P, R, w, wd, acc, Fi, Mi)
+    h = -wrench_projection(p, Tw, Tv, Fi, Mi, dofs)
     return M, h, Q, state
 
 
-@njit(cache=True)
+@jit
 def _qdd(P, q, qd, u):
-    M, h, Q, _ = _terms(P, q, qd, u, np.nan)
-    return np.linalg.solve(M, Q - h)
+    dofs, L0 = P[1], P[2]
+    R, p, w, v, wd, acc, Tw, Tv = chain(q, qd, L0, dofs)
+    M = _mass_matrix(P, R, p, Tw, Tv)
+    F, Mm, _ = _active_loads(P, R, p, w, v, q, qd, u, np.nan)
+    _inertial_velocity_loads(P, R, w, wd, acc, F, Mm)
+    rhs = wrench_projection(p, Tw, Tv, F, Mm, dofs)
+    rhs += coupling_forces(q, qd, L0, dofs, P[6], P[7], P[8], P[9], P[10], P[14], P[15])
+    return cho_solve(cholesky(M), rhs)
 
 
-@njit(cache=True)
+@jit
 def _rk4(P, q0, qd0, u, dt, n_steps, stride):
     n = q0.shape[0]
     n_out = n_steps // stride + 1
@@ -171,7 +237,7 @@ def simulate(model, q0, duration, u=None, qd0=None, dt=None, record_dt=1e-3):
     return t, qs, qds
 
 
-@njit(cache=True)
+@jit
 def _positions_series(qs, L0, dofs):
     out = np.empty((qs.shape[0], qs.shape[1] // dofs, 3))
     zero = np.zeros(qs.shape[1])

@@ -34,16 +34,18 @@ from __future__ import annotations
 from math import tanh
 
 import numpy as np
-from numba import njit
+from ._jit import jit
+
+from .linalg import cho_solve
 
 
-@njit(cache=True)
+@jit
 def saturation(x):
     """Unit saturation sat(x) = clip(x, -1, 1)."""
     return min(1.0, max(-1.0, x))
 
 
-@njit(cache=True)
+@jit
 def cable_tensions(T_base, psi, sigma, mu, n_iter):
     """Subsegment tensions after ``n_iter`` belt-friction iterations.
 
@@ -70,24 +72,36 @@ def cable_tensions(T_base, psi, sigma, mu, n_iter):
     return T, history
 
 
-@njit(cache=True)
-def rod_contacts(A_pinv, base, end, G, T_base, sigma, mu, n_iter, history):
+@jit
+def rod_contacts(A, L, base, end, G, T_base, sigma, mu, n_iter, history):
     """Contact magnitudes c (m,), disk friction f (m,) and end force T_end of one rod.
 
-    A_pinv (m, 6): pseudo-inverse of the contact columns; base = e_0 (6,),
-    end = g_end (6,), G (6, m): friction columns; sigma (m,): pull-in
-    saturation at the contacts.  ``history`` (n_iter + 1, >= m) receives the
-    frictionless estimate (row 0) and each iterate.
+    A (6, m): contact columns; L: Cholesky factor of A^T A + rho^2 E; base = e_0,
+    end = g_end (6,); G (6, m): friction columns; sigma (m,): pull-in saturation
+    at the contacts.  ``history`` (n_iter + 1, >= m) receives the frictionless
+    estimate (row 0) and each iterate.
     """
-    m = A_pinv.shape[0]
+    m = A.shape[1]
     f = np.zeros(m)
     T_end = T_base
-    c = -A_pinv @ (T_base * base - T_end * end)
-    history[0, :m] = c
-    for it in range(n_iter):
+    rhs = np.empty(6)
+    Atb = np.empty(m)
+    c = np.zeros(m)
+    for it in range(n_iter + 1):
+        if it > 0:
+            for i in range(m):
+                f[i] = -sigma[i] * mu * abs(c[i])
+            T_end = T_base + f.sum()
+        for r in range(6):
+            t = T_base * base[r] - T_end * end[r]
+            for i in range(m):
+                t += G[r, i] * f[i]
+            rhs[r] = t
         for i in range(m):
-            f[i] = -sigma[i] * mu * abs(c[i])
-        T_end = T_base + f.sum()
-        c = -A_pinv @ (T_base * base - T_end * end + G @ f)
-        history[it + 1, :m] = c
+            t = 0.0
+            for r in range(6):
+                t -= A[r, i] * rhs[r]
+            Atb[i] = t
+        c = cho_solve(L, Atb)
+        history[it, :m] = c
     return c, f, T_end

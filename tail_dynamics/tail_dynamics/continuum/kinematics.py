@@ -29,7 +29,7 @@ from __future__ import annotations
 from math import cos, factorial, sin, sqrt
 
 import numpy as np
-from numba import njit
+from ._jit import jit
 
 _NT = 12  # series terms; truncation < 1e-17 for theta <= 1
 
@@ -50,7 +50,7 @@ _C1, _D1, _E1 = _series(2, 0), _series(2, 1), _series(2, 2)
 _C2, _D2, _E2 = _series(3, 0), _series(3, 1), _series(3, 2)
 
 
-@njit(cache=True)
+@jit
 def _horner(coef, x):
     acc = 0.0
     for j in range(coef.shape[0] - 1, -1, -1):
@@ -58,7 +58,7 @@ def _horner(coef, x):
     return acc
 
 
-@njit(cache=True)
+@jit
 def arc_coefficients(x):
     """Coefficients of the arc, smooth in x = theta^2 (theta = k_i L_0).
 
@@ -84,158 +84,225 @@ def arc_coefficients(x):
             st / t5 - 7.0 * omc / t6 + 15.0 * tms / t7)
 
 
-@njit(cache=True)
+@jit(inline="always")
 def cross(a, b):
-    out = np.empty(3)
-    out[0] = a[1] * b[2] - a[2] * b[1]
-    out[1] = a[2] * b[0] - a[0] * b[2]
-    out[2] = a[0] * b[1] - a[1] * b[0]
-    return out
+    """a x b for 3-tuples or arrays, as a tuple (no allocation)."""
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
-@njit(cache=True)
+@jit(inline="always")
 def dot(a, b):
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
-@njit(cache=True)
-def _exp_rotation(a, s, c1):
-    """Rodrigues: Exp(a) = E_3 + s [a]x + c1 [a]x^2."""
-    R = np.empty((3, 3))
-    x, y, z = a[0], a[1], a[2]
-    xx, yy, zz, xy, xz, yz = x * x, y * y, z * z, x * y, x * z, y * z
-    R[0, 0] = 1.0 - c1 * (yy + zz)
-    R[1, 1] = 1.0 - c1 * (xx + zz)
-    R[2, 2] = 1.0 - c1 * (xx + yy)
-    R[0, 1] = -s * z + c1 * xy
-    R[1, 0] = s * z + c1 * xy
-    R[0, 2] = s * y + c1 * xz
-    R[2, 0] = -s * y + c1 * xz
-    R[1, 2] = -s * x + c1 * yz
-    R[2, 1] = s * x + c1 * yz
-    return R
+@jit(inline="always")
+def axpy(s, a, b):
+    """s a + b for 3-tuples."""
+    return (s * a[0] + b[0], s * a[1] + b[1], s * a[2] + b[2])
 
 
-@njit(cache=True)
+@jit(inline="always")
+def scale(s, a):
+    return (s * a[0], s * a[1], s * a[2])
+
+
+@jit(inline="always")
+def add(a, b):
+    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+
+
+@jit(inline="always")
+def sub(a, b):
+    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+
+
+@jit(inline="always")
+def rot(R, a):
+    """R a for a 3x3 array R and a 3-tuple a."""
+    return (R[0, 0] * a[0] + R[0, 1] * a[1] + R[0, 2] * a[2],
+            R[1, 0] * a[0] + R[1, 1] * a[1] + R[1, 2] * a[2],
+            R[2, 0] * a[0] + R[2, 1] * a[1] + R[2, 2] * a[2])
+
+
+@jit(inline="always")
+def column(R, j):
+    return (R[0, j], R[1, j], R[2, j])
+
+
+@jit
 def _arc_rates(a, ad, L0, c1, c2, d1, d2):
     """Relative angular velocity J_l(a) a_dot and position rate for one arc."""
-    ez = np.array([0.0, 0.0, 1.0])
+    ez = (0.0, 0.0, 1.0)
     adad = dot(a, ad)
     axad = cross(a, ad)
-    w = ad + c1 * axad + c2 * cross(a, axad)
+    w = add(add(ad, scale(c1, axad)), scale(c2, cross(a, axad)))
     axez = cross(a, ez)
     adxez = cross(ad, ez)
-    pd = L0 * (d1 * adad * axez + c1 * adxez + d2 * adad * cross(a, axez)
-               + c2 * (cross(ad, axez) + cross(a, adxez)))
+    pd = scale(L0, add(add(scale(d1 * adad, axez), scale(c1, adxez)),
+                       add(scale(d2 * adad, cross(a, axez)),
+                           scale(c2, add(cross(ad, axez), cross(a, adxez))))))
     return w, pd
 
 
-@njit(cache=True)
-def subsegment(qi, qdi, L0, dofs):
+@jit
+def subsegment(qi, qdi, L0, dofs, R, S, P):
     """Relative kinematics of one subsegment in the frame of disk i-1.
 
-    qi = (beta, gamma[, eps]) and their rates.  Returns R_rel (Eq. 4.8), p_rel
-    (Eq. 4.7), S (omega_rel = S q_dot_i), P (p_rel_dot = P q_dot_i) and the
-    velocity-product terms S_dot q_dot_i, P_dot q_dot_i.
+    qi = (beta, gamma[, eps]) and their rates.  Fills R (Eq. 4.8 relative
+    rotation), S (omega_rel = S q_dot_i) and P (p_rel_dot = P q_dot_i), 3 x dofs,
+    and returns p_rel (Eq. 4.7) and the velocity-product terms S_dot q_dot_i,
+    P_dot q_dot_i as 3-tuples.
     """
     beta, gamma = qi[0], qi[1]
-    a = np.array([-L0 * gamma, L0 * beta, 0.0])
-    ad = np.array([-L0 * qdi[1], L0 * qdi[0], 0.0])
+    a = (-L0 * gamma, L0 * beta, 0.0)
+    ad = (-L0 * qdi[1], L0 * qdi[0], 0.0)
     x = dot(a, a)
     s, c1, c2, d1, d2, e1, e2 = arc_coefficients(x)
-    ez = np.array([0.0, 0.0, 1.0])
-    E = _exp_rotation(a, s, c1)
+    ez = (0.0, 0.0, 1.0)
     axez = cross(a, ez)
-    p = L0 * (ez + c1 * axez + c2 * cross(a, axez))
-    S = np.zeros((3, dofs))
-    P = np.zeros((3, dofs))
-    for col in range(2):
-        unit = np.array([0.0, L0, 0.0]) if col == 0 else np.array([-L0, 0.0, 0.0])
-        w, pd = _arc_rates(a, unit, L0, c1, c2, d1, d2)
-        S[:, col] = w
-        P[:, col] = pd
+    aaxez = cross(a, axez)
+    p = scale(L0, add(add(ez, scale(c1, axez)), scale(c2, aaxez)))
+    # Exp(a) (Rodrigues) times R_Z(eps)
+    ax, ay, az = a
+    E = ((1.0 - c1 * (ay * ay + az * az), -s * az + c1 * ax * ay, s * ay + c1 * ax * az),
+         (s * az + c1 * ax * ay, 1.0 - c1 * (ax * ax + az * az), -s * ax + c1 * ay * az),
+         (-s * ay + c1 * ax * az, s * ax + c1 * ay * az, 1.0 - c1 * (ax * ax + ay * ay)))
+    if dofs == 3:
+        ce, se = cos(qi[2]), sin(qi[2])
+    else:
+        ce, se = 1.0, 0.0
+    for r in range(3):
+        R[r, 0] = E[r][0] * ce + E[r][1] * se
+        R[r, 1] = -E[r][0] * se + E[r][1] * ce
+        R[r, 2] = E[r][2]
+    w0, p0 = _arc_rates(a, (0.0, L0, 0.0), L0, c1, c2, d1, d2)
+    w1, p1 = _arc_rates(a, (-L0, 0.0, 0.0), L0, c1, c2, d1, d2)
+    for r in range(3):
+        S[r, 0] = w0[r]
+        S[r, 1] = w1[r]
+        P[r, 0] = p0[r]
+        P[r, 1] = p1[r]
     # velocity-product (bias) terms with q_ddot = 0
     adad = dot(a, ad)
     adsq = dot(ad, ad)
     axad = cross(a, ad)
-    w_bend = ad + c1 * axad + c2 * cross(a, axad)
-    sig = d1 * adad * axad + d2 * adad * cross(a, axad) + c2 * cross(ad, axad)
+    aaxad = cross(a, axad)
+    w_bend = add(add(ad, scale(c1, axad)), scale(c2, aaxad))
+    sig = add(add(scale(d1 * adad, axad), scale(d2 * adad, aaxad)), scale(c2, cross(ad, axad)))
     adxez = cross(ad, ez)
-    pi = L0 * ((e1 * adad * adad + d1 * adsq) * axez + 2.0 * d1 * adad * adxez
-               + (e2 * adad * adad + d2 * adsq) * cross(a, axez)
-               + 2.0 * d2 * adad * (cross(ad, axez) + cross(a, adxez))
-               + 2.0 * c2 * cross(ad, adxez))
+    pi = add(add(scale(e1 * adad * adad + d1 * adsq, axez), scale(2.0 * d1 * adad, adxez)),
+             add(scale(e2 * adad * adad + d2 * adsq, aaxez),
+                 add(scale(2.0 * d2 * adad, add(cross(ad, axez), cross(a, adxez))),
+                     scale(2.0 * c2, cross(ad, adxez)))))
+    pi = scale(L0, pi)
     if dofs == 3:
-        eps, epsd = qi[2], qdi[2]
-        ce, se = cos(eps), sin(eps)
-        Rz = np.array([[ce, -se, 0.0], [se, ce, 0.0], [0.0, 0.0, 1.0]])
-        R = E @ Rz
-        z = E[:, 2].copy()
-        S[:, 2] = z
-        sig = sig + epsd * cross(w_bend, z)
-    else:
-        R = E
-    return R, p, S, P, sig, pi
+        z = (E[0][2], E[1][2], E[2][2])
+        for r in range(3):
+            S[r, 2] = z[r]
+            P[r, 2] = 0.0
+        sig = axpy(qdi[2], cross(w_bend, z), sig)
+    return p, sig, pi
 
 
-@njit(cache=True)
-def skew_mul(d, J):
-    """[d]x J for a 3 x n matrix J."""
-    out = np.empty_like(J)
-    out[0] = d[1] * J[2] - d[2] * J[1]
-    out[1] = d[2] * J[0] - d[0] * J[2]
-    out[2] = d[0] * J[1] - d[1] * J[0]
-    return out
-
-
-@njit(cache=True)
+@jit
 def chain(q, qd, L0, dofs):
-    """Disk frames, velocities, Jacobians and velocity-product accelerations.
+    """Disk frames, velocities, velocity-product accelerations and joint twists.
 
-    Returns R (9,3,3), p (9,3), Jw (9,3,n), Jp (9,3,n), w (9,3), v (9,3),
-    wd_b (9,3), a_b (9,3), where wd_b and a_b are the angular and linear
-    accelerations for q_ddot = 0 (J_dot q_dot).  Eqs. 4.13-4.16 and 4.2.
+    Returns R (9,3,3), p (9,3), w (9,3), v (9,3), wd_b (9,3), a_b (9,3),
+    Tw (n,3), Tv (n,3).  wd_b and a_b are the angular and linear accelerations
+    for q_ddot = 0 (J_dot q_dot).  Column c of subsegment j moves every disk
+    i >= j with the twist (Tw_c, Tv_c) referred to the base origin, so the
+    Jacobians of Eq. 4.2 are J_w,i[:, c] = Tw_c and J_p,i[:, c] = Tv_c + Tw_c x p_i
+    (zero for j > i).  Eqs. 4.13-4.16.
     """
     n = q.shape[0]
     nd = n // dofs
     R = np.zeros((nd + 1, 3, 3))
     p = np.zeros((nd + 1, 3))
-    Jw = np.zeros((nd + 1, 3, n))
-    Jp = np.zeros((nd + 1, 3, n))
     w = np.zeros((nd + 1, 3))
     v = np.zeros((nd + 1, 3))
     wd = np.zeros((nd + 1, 3))
     acc = np.zeros((nd + 1, 3))
-    R[0] = np.eye(3)
+    Tw = np.empty((n, 3))
+    Tv = np.empty((n, 3))
+    Rr = np.empty((3, 3))
+    S = np.empty((3, dofs))
+    P = np.empty((3, dofs))
+    for r in range(3):
+        R[0, r, r] = 1.0
     for i in range(1, nd + 1):
         lo = (i - 1) * dofs
-        Rr, pr, S, P, sig, pi = subsegment(q[lo:lo + dofs], qd[lo:lo + dofs], L0, dofs)
+        pr, sig, pi = subsegment(q[lo:lo + dofs], qd[lo:lo + dofs], L0, dofs, Rr, S, P)
         Rp = R[i - 1]
-        d = Rp @ pr
-        RS = Rp @ S
-        RP = Rp @ P
-        wrel = RS @ qd[lo:lo + dofs]
-        vrel = RP @ qd[lo:lo + dofs]
-        R[i] = Rp @ Rr
-        p[i] = p[i - 1] + d
-        Jw[i] = Jw[i - 1]
-        Jw[i, :, lo:lo + dofs] += RS
-        Jp[i] = Jp[i - 1] - skew_mul(d, Jw[i - 1])
-        Jp[i, :, lo:lo + dofs] += RP
-        wp = w[i - 1]
-        w[i] = wp + wrel
-        v[i] = v[i - 1] + cross(wp, d) + vrel
-        wd[i] = wd[i - 1] + cross(wp, wrel) + Rp @ sig
-        acc[i] = (acc[i - 1] + cross(wd[i - 1], d) + cross(wp, cross(wp, d))
-                  + 2.0 * cross(wp, vrel) + Rp @ pi)
-    return R, p, Jw, Jp, w, v, wd, acc
+        d = rot(Rp, pr)
+        wp = (w[i - 1, 0], w[i - 1, 1], w[i - 1, 2])
+        for r in range(3):
+            for c in range(3):
+                R[i, r, c] = Rp[r, 0] * Rr[0, c] + Rp[r, 1] * Rr[1, c] + Rp[r, 2] * Rr[2, c]
+        p_i = add((p[i - 1, 0], p[i - 1, 1], p[i - 1, 2]), d)
+        wrel = (0.0, 0.0, 0.0)
+        vrel = (0.0, 0.0, 0.0)
+        for j in range(dofs):
+            sj = rot(Rp, (S[0, j], S[1, j], S[2, j]))
+            pj = rot(Rp, (P[0, j], P[1, j], P[2, j]))
+            vo = add(pj, cross(p_i, sj))
+            for r in range(3):
+                Tw[lo + j, r] = sj[r]
+                Tv[lo + j, r] = vo[r]
+            wrel = axpy(qd[lo + j], sj, wrel)
+            vrel = axpy(qd[lo + j], pj, vrel)
+        w_i = add(wp, wrel)
+        v_i = add(add((v[i - 1, 0], v[i - 1, 1], v[i - 1, 2]), cross(wp, d)), vrel)
+        wdp = (wd[i - 1, 0], wd[i - 1, 1], wd[i - 1, 2])
+        wd_i = add(add(wdp, cross(wp, wrel)), rot(Rp, sig))
+        acc_i = add(add((acc[i - 1, 0], acc[i - 1, 1], acc[i - 1, 2]), cross(wdp, d)),
+                    add(add(cross(wp, cross(wp, d)), scale(2.0, cross(wp, vrel))), rot(Rp, pi)))
+        for r in range(3):
+            p[i, r] = p_i[r]
+            w[i, r] = w_i[r]
+            v[i, r] = v_i[r]
+            wd[i, r] = wd_i[r]
+            acc[i, r] = acc_i[r]
+    return R, p, w, v, wd, acc, Tw, Tv
+
+
+@jit
+def wrench_projection(p, Tw, Tv, F, M, dofs):
+    """Q_c = sum_{i >= j(c)} Tv_c . F_i + Tw_c . (M_i + p_i x F_i): the virtual power of
+    per-disk forces F_i (at the COM) and moments M_i (Eqs. 4.3-4.4), as a
+    backward sum of the wrenches about the base origin."""
+    n = Tw.shape[0]
+    nd = p.shape[0] - 1
+    Q = np.empty(n)
+    f = (0.0, 0.0, 0.0)
+    m = (0.0, 0.0, 0.0)
+    for i in range(nd, 0, -1):
+        Fi = (F[i, 0], F[i, 1], F[i, 2])
+        f = add(f, Fi)
+        m = add(add(m, (M[i, 0], M[i, 1], M[i, 2])), cross((p[i, 0], p[i, 1], p[i, 2]), Fi))
+        for c in range((i - 1) * dofs, i * dofs):
+            Q[c] = dot(Tv[c], f) + dot(Tw[c], m)
+    return Q
 
 
 def disk_frames(model, q):
     """Disk orientations R_i and positions p_i, i = 0..8 (Eqs. 4.13-4.14)."""
-    q = np.asarray(q, dtype=float)
+    q = np.ascontiguousarray(q, dtype=float)
     R, p, *_ = chain(q, np.zeros_like(q), model.L0, model.dofs)
     return R, p
+
+
+def jacobians(model, q):
+    """J_w,i and J_p,i of Eq. 4.2 for disks 0..8, shape (9, 3, n) each."""
+    q = np.ascontiguousarray(q, dtype=float)
+    R, p, w, v, wd, acc, Tw, Tv = chain(q, np.zeros_like(q), model.L0, model.dofs)
+    Jw = np.zeros((model.n_disks + 1, 3, model.n))
+    Jp = np.zeros_like(Jw)
+    for i in range(1, model.n_disks + 1):
+        cols = slice(0, i * model.dofs)
+        Jw[i, :, cols] = Tw[cols].T
+        Jp[i, :, cols] = (Tv[cols] + np.cross(Tw[cols], p[i])).T
+    return Jw, Jp
 
 
 def disk_positions(model, q):

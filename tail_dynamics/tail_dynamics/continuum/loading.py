@@ -2,7 +2,8 @@
 
 Every load acting on disk i is a force F_i at its COM plus a moment M_i
 (Eqs. 4.29-4.30); the virtual power of Eq. 4.4 maps them to generalized forces
-Q = sum_i J_p,i^T F_i + J_w,i^T M_i (:func:`generalized_from_disk_loads`).
+Q = sum_i J_p,i^T F_i + J_w,i^T M_i (:func:`kinematics.wrench_projection`).
+Gravity (Eq. 4.34) is the force -m_i g x_0 at each COM.
 
 Coupling (Eqs. 4.35-4.42).  The bending moment pair of subsegment i acts about
 the bending-plane normal n = R_{i-1} [-sin phi_i, cos phi_i, 0] on both of its
@@ -22,23 +23,12 @@ contributes -G J_zz eps_i / L_0 on eps_i.  Damping (Eq. 4.42) likewise gives
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from ._jit import jit
 
 from .kinematics import chain
 
 
-@njit(cache=True)
-def element_holes(R, r_local, n_disks):
-    """Hole offsets R_i r_k (Eqs. 4.17, 4.22) in the base frame, shape (9, K, 3)."""
-    K = r_local.shape[0]
-    out = np.empty((n_disks + 1, K, 3))
-    for i in range(n_disks + 1):
-        for k in range(K):
-            out[i, k] = R[i] @ r_local[k]
-    return out
-
-
-@njit(cache=True)
+@jit
 def coupling_forces(q, qd, L0, dofs, EI_core, GJ_core, EI_rod, r_local, ends, c_bnd, c_tor):
     """Generalized elastic and damping forces of the subsegments (Eqs. 4.35-4.42)."""
     n = q.shape[0]
@@ -55,26 +45,6 @@ def coupling_forces(q, qd, L0, dofs, EI_core, GJ_core, EI_rod, r_local, ends, c_
         Q[lo + 1] = -L0 * (stiffness * gamma + c_bnd * qd[lo + 1])
         if dofs == 3:
             Q[lo + 2] = -GJ_core / L0 * q[lo + 2] - c_tor * qd[lo + 2]
-    return Q
-
-
-@njit(cache=True)
-def generalized_from_disk_loads(Jp, Jw, F, M):
-    """Q = sum_i J_p,i^T F_i + J_w,i^T M_i (Eqs. 4.3-4.4), disks 1..8."""
-    n = Jp.shape[2]
-    Q = np.zeros(n)
-    for i in range(1, Jp.shape[0]):
-        Q += Jp[i].T @ F[i] + Jw[i].T @ M[i]
-    return Q
-
-
-@njit(cache=True)
-def gravity_forces(Jp, mass, g):
-    """Generalized gravity forces of F_i,grv = -m_i g x_0 (Eq. 4.34)."""
-    n = Jp.shape[2]
-    Q = np.zeros(n)
-    for i in range(1, Jp.shape[0]):
-        Q -= mass[i - 1] * g * Jp[i, 0]
     return Q
 
 
