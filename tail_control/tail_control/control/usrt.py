@@ -13,6 +13,7 @@ straight (section 5.2.4), and no cable goes slack.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 from tail_dynamics.usrt import dynamics_terms, reduced_state_matrix
 
 from ..config import UsrtControlParameters
@@ -24,10 +25,48 @@ from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_INFE
 MU = reduced_state_matrix()
 
 
+@njit(cache=True)
+def _outer_loop_acceleration(mu, K0, K1, z, zd, z_des, zd_des, zdd_des):
+    v = zdd_des - K0 * (z - z_des) - K1 * (zd - zd_des)
+    return mu.T @ v / 3.0
+
+
 def outer_loop_acceleration(K0, K1, z, zd, ref: Reference) -> np.ndarray:
     """a_OL of Eq. 7.45 (12-vector) for diagonal gains K0, K1 (4-vectors)."""
-    v = ref.acceleration - K0 * (z - ref.position) - K1 * (zd - ref.velocity)
-    return MU.T @ v / 3.0
+    f = lambda a: np.ascontiguousarray(a, dtype=float)  # noqa: E731
+    return _outer_loop_acceleration(MU, f(K0), f(K1), f(z), f(zd), f(ref.position), f(ref.velocity),
+                                    f(ref.acceleration))
+
+
+@njit(cache=True)
+def command_kernel(mu, M, Cqd, d, k, g, T, K0, K1, q, qd, z_des, zd_des, zdd_des, t_min, t_max, previous):
+    """One USRT command (compiled): Eqs. 7.45, 7.36-7.38 and 7.39-7.42.
+
+    Returns (status, cable set index or -1, u).  Status is STATUS_OK,
+    STATUS_FALLBACK_SINGULAR (non-finite terms, no regular set, unusable
+    null basis) or STATUS_FALLBACK_INFEASIBLE (no set with u_act >= 0, or a
+    tension above t_max).
+    """
+    u = np.full(6, t_min)
+    a_ol = _outer_loop_acceleration(mu, K0, K1, mu @ q, mu @ qd, z_des, zd_des, zdd_des)
+    mu_v = mu @ (M @ a_ol + Cqd + d + k + g)
+    mu_t = mu @ T
+    if not (np.isfinite(mu_v.sum()) and np.isfinite(mu_t.sum())):
+        return STATUS_FALLBACK_SINGULAR, -1, u
+    u_sets, regular = actuating_solutions(mu_t, mu_v)
+    if not regular.any():
+        return STATUS_FALLBACK_SINGULAR, -1, u
+    index = choose_cable_set(u_sets, regular, previous, 1e-9 * max(1.0, np.abs(u_sets).max()))
+    if index < 0:
+        return STATUS_FALLBACK_INFEASIBLE, -1, u
+    u_act = np.maximum(u_sets[index], 0.0)  # clears round-off negatives within the tolerance
+    ok, u_ten = tensioning(mu_t, u_act, t_min)
+    if not ok:
+        return STATUS_FALLBACK_SINGULAR, -1, u
+    total = np.maximum(u_act + u_ten, t_min)
+    if not (np.isfinite(total.sum()) and total.max() <= t_max):
+        return STATUS_FALLBACK_INFEASIBLE, -1, u
+    return STATUS_OK, index, total
 
 
 class UsrtController:
@@ -40,40 +79,22 @@ class UsrtController:
         self.t_min = float(model.T_min)
         self.t_max = float(params.T_max)
         self.active_set = -1  # index of the last set used, -1 for none
-        self._safe_u = np.full(6, self.t_min)
-
-    def _safe(self, status, error) -> ControlOutput:
-        self.active_set = -1
-        return ControlOutput(self._safe_u.copy(), status, NO_CABLE_SET, error)
 
     def step(self, estimate: StateEstimate, ref: Reference) -> ControlOutput:
         """One control step on a z-space reference; never raises on a bad estimate or a singular matrix."""
         q, qd = estimate.q, estimate.qd
-        z, zd = MU @ q, MU @ qd
-        error = np.asarray(ref.position, dtype=float) - z
+        error = ref.position - MU @ q
         if not estimate.valid:
-            return self._safe(STATUS_ESTIMATE_INVALID, error)
-        try:
-            terms = dynamics_terms(self.model, q, qd)
-        except ValueError:
-            return self._safe(STATUS_FALLBACK_SINGULAR, error)
-        a_ol = outer_loop_acceleration(self.K0, self.K1, z, zd, ref)
-        mu_v = MU @ (terms.M @ a_ol + terms.Cqd + terms.d + terms.k + terms.g)
-        mu_t = np.ascontiguousarray(MU @ terms.T)
-        if not (np.all(np.isfinite(mu_v)) and np.all(np.isfinite(mu_t))):
-            return self._safe(STATUS_FALLBACK_SINGULAR, error)
-        u_sets, regular = actuating_solutions(mu_t, mu_v)
-        if not regular.any():
-            return self._safe(STATUS_FALLBACK_SINGULAR, error)
-        index = choose_cable_set(u_sets, regular, self.active_set, 1e-9 * max(1.0, np.abs(u_sets).max()))
-        if index < 0:
-            return self._safe(STATUS_FALLBACK_INFEASIBLE, error)
-        u_act = np.maximum(u_sets[index], 0.0)  # clears round-off negatives within tol
-        ok, u_ten = tensioning(mu_t, u_act, self.t_min)
-        if not ok:
-            return self._safe(STATUS_FALLBACK_SINGULAR, error)
-        u = u_act + u_ten
-        if not (np.all(np.isfinite(u)) and u.max() <= self.t_max):
-            return self._safe(STATUS_FALLBACK_INFEASIBLE, error)
-        self.active_set = int(index)
-        return ControlOutput(np.maximum(u, self.t_min), STATUS_OK, int(index), error)
+            status, index, u = STATUS_ESTIMATE_INVALID, -1, np.full(6, self.t_min)
+        else:
+            try:
+                t = dynamics_terms(self.model, q, qd)
+            except ValueError:
+                status, index, u = STATUS_FALLBACK_SINGULAR, -1, np.full(6, self.t_min)
+            else:
+                status, index, u = command_kernel(
+                    MU, t.M, t.Cqd, t.d, t.k, t.g, t.T, self.K0, self.K1, q, qd,
+                    np.asarray(ref.position, float), np.asarray(ref.velocity, float),
+                    np.asarray(ref.acceleration, float), self.t_min, self.t_max, self.active_set)
+        self.active_set = index
+        return ControlOutput(u, int(status), NO_CABLE_SET if index < 0 else int(index), error)
