@@ -33,8 +33,8 @@ from numba import njit
 from scipy.optimize import root
 
 from ._linalg import matvec
-from .dynamics import (accelerations, check_tensions, forward_dynamics_kernel, solve_spd,
-                       terms_kernel)
+from .dynamics import (accelerations, check_tensions, dynamics_terms, forward_dynamics_kernel,
+                       solve_spd, terms_kernel)
 from .kinematics import OK, as_state, check_state, raise_for_status
 from .params import N_JOINTS, P_CC, P_CDMP, P_KC, P_TMIN, UsrtModel
 
@@ -184,17 +184,30 @@ def plant_acceleration(model: UsrtModel, q, qd, *, tensions=None, spool_position
     return qdd, u
 
 
-def static_equilibrium(model: UsrtModel, spool_position, q_guess=None) -> np.ndarray:
-    """Rest configuration of the tail with the spools held at ``spool_position``."""
+def static_equilibrium(model: UsrtModel, spool_position, q_guess=None, dt: float = 1e-3,
+                       max_time: float = 5.0) -> np.ndarray:
+    """Rest configuration of the tail with the spools held at ``spool_position``.
+
+    The plant is let settle from ``q_guess`` (default: extended) until it is
+    still, then T(q) u(q) - k(q) - g(q) = 0 (Eq. 6.41 at rest, u from the cable
+    law) is polished by Newton-type root finding.  (Root finding alone from the
+    plan can wander off: a slack cable makes the residual non-smooth.)
+    """
     s = np.ascontiguousarray(spool_position, dtype=float)
-    q0 = np.zeros(12) if q_guess is None else as_state(q_guess, "q_guess")
-    zero = np.zeros(12)
+    q = np.zeros(12) if q_guess is None else as_state(q_guess, "q_guess")
+    qd = np.zeros(12)
+    zero6, zero12 = np.zeros(6), np.zeros(12)
+    for _ in range(int(round(max_time / dt))):
+        q, qd, _ = plant_step(model, q, qd, dt, spool_position=s)
+        if np.max(np.abs(qd)) < 1e-6:
+            break
 
-    def residual(q):
-        return plant_acceleration(model, q, zero, spool_position=s)[0]
+    def residual(x):
+        t = dynamics_terms(model, x, zero12)
+        return t.T @ spool_tensions(model.packed, t.delta, zero6, s, zero6) - t.k - t.g
 
-    sol = root(residual, q0, method="hybr", options={"xtol": 1e-13})
-    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-6:
+    sol = root(residual, q, method="hybr", options={"xtol": 1e-13})
+    if not sol.success or np.max(np.abs(residual(sol.x))) > 1e-9:
         raise RuntimeError(f"USRT static_equilibrium did not converge: {sol.message}")
     return sol.x
 
