@@ -10,31 +10,13 @@ from tail_dynamics.usrt import (base_wrench, link_kinematics, cable_displacement
                                 inverse_dynamics, kinetic_energy, load_usrt, mass_matrix,
                                 transmission_matrix)
 from tail_dynamics.usrt.base_loading import R_LC_T
+from tail_dynamics.usrt.pinocchio_reference import PIN_ORDER, pinocchio_chain
 
 MODEL = load_usrt()
 RNG = np.random.default_rng(20261213)
 # random states inside the joint workspace (some beyond beta_lim to exercise the limit)
 STATES = [RNG.uniform(-0.45, 0.45, 12) for _ in range(4)] + [np.full(12, 0.45)]
 RATES = [RNG.uniform(-3, 3, 12) for _ in STATES]
-# Pinocchio joint order (pitch_1, yaw_1, pitch_2, ...) -> ours [phi_1..6, theta_1..6]
-PIN_ORDER = np.array([i for j in range(6) for i in (j, 6 + j)])
-
-
-def pinocchio_chain(m):
-    """The same 12-joint chain: per universal joint RY (pitch) then RX (yaw), Eq. 6.43."""
-    model = pin.Model()
-    parent = 0
-    for j in range(6):
-        offset = m.p_01_jnt if j == 0 else np.array([0.0, 0.0, m.L_JJ])
-        jp = model.addJoint(parent, pin.JointModelRY(), pin.SE3(np.eye(3), offset), f"pitch_{j + 1}")
-        jy = model.addJoint(jp, pin.JointModelRX(), pin.SE3.Identity(), f"yaw_{j + 1}")
-        inertia = pin.Inertia(m.m_link[j], np.array([0.0, 0.0, m.L_JC]), np.diag(m.I_link[j]))
-        model.appendBodyToJoint(jy, inertia, pin.SE3.Identity())
-        parent = jy
-    model.gravity.linear = np.array([-m.gravity, 0.0, 0.0])   # gravity along -x_T (Eq. 6.73)
-    return model
-
-
 PIN = pinocchio_chain(MODEL)
 PIN_DATA = PIN.createData()
 

@@ -1,0 +1,85 @@
+"""USRT model and plant speed, measured in one process.
+
+Figures:
+
+* ``usrt_model_us``: median of one :func:`~tail_dynamics.usrt.dynamics_terms` call
+  (M, C qd, d, k, g, T, delta and its Jacobian in one pass);
+* ``pinocchio_usrt_chain_us``: crba + rnea of the same 12-joint chain
+  (:mod:`~tail_dynamics.usrt.pinocchio_reference`), and the ratio (target <= 10);
+  the two are sampled in alternating blocks so machine load affects both alike;
+* ``usrt_sim_realtime_factor``: simulated seconds per wall second of the
+  90 deg-in-0.5 s yaw bend (section 6.2.5) with the spool-commanded plant
+  stepped at 1 kHz through :func:`~tail_dynamics.usrt.plant_step` (target >= 10);
+  the cable plan is computed beforehand, as a controller would stream it;
+* for information ``usrt_plant_step_us`` (median wall time of one 1 ms step) and
+  ``usrt_base_wrench_us``.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pinocchio as pin
+
+from ..trajectories import sine_acceleration
+from ..usrt import base_wrench, dynamics_terms, load_usrt, plant_step, static_equilibrium
+from ..usrt.pinocchio_reference import PIN_ORDER, pinocchio_chain
+from ..usrt.planning import uniform_joint_plan
+from .timing import sample_times
+
+DT = 1e-3
+
+
+def yaw_bend_realtime_factor(model, repeats: int = 3) -> tuple[float, float]:
+    """(real-time factor, median step us) of the 90 deg / 0.5 s yaw bend at 1 kHz."""
+    t = np.arange(0.0, 1.2, DT)
+    theta, theta_dot, _ = sine_acceleration(t, 0.2, 0.5, 0.0, np.radians(15.0))
+    zero = np.zeros_like(t)
+    plan = uniform_joint_plan(model, zero, theta, zero, theta_dot)
+    q0 = static_equilibrium(model, plan.delta[0])
+    best = np.inf
+    steps = []
+    for _ in range(repeats):
+        q, qd = q0, np.zeros(12)
+        clock = time.perf_counter
+        start = clock()
+        for i in range(len(t) - 1):
+            t0 = clock()
+            q, qd, _ = plant_step(model, q, qd, DT, spool_position=plan.delta[i],
+                                  spool_velocity=plan.delta_dot[i])
+            steps.append(clock() - t0)
+        best = min(best, clock() - start)
+    return (len(t) - 1) * DT / best, float(np.median(steps) * 1e6)
+
+
+def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
+    model = load_usrt()
+    rng = np.random.default_rng(0)
+    q, qd, qdd = rng.uniform(-0.4, 0.4, (3, 12))
+    pm = pinocchio_chain(model)
+    pdata = pm.createData()
+    qp, vp, ap = q[PIN_ORDER], qd[PIN_ORDER], qdd[PIN_ORDER]
+
+    def ours():
+        return dynamics_terms(model, q, qd)
+
+    def reference():
+        pin.crba(pm, pdata, qp)
+        return pin.rnea(pm, pdata, qp, vp, ap)
+
+    ours_t, ref_t = [], []
+    for _ in range(blocks):
+        ours_t.append(sample_times(ours, repeats, warmup=20))
+        ref_t.append(sample_times(reference, repeats, warmup=20))
+    ours_us = float(np.median(np.concatenate(ours_t)) * 1e6)
+    ref_us = float(np.median(np.concatenate(ref_t)) * 1e6)
+    wrench_us = float(np.median(sample_times(lambda: base_wrench(model, q, qd, qdd), repeats)) * 1e6)
+    rtf, step_us = yaw_bend_realtime_factor(model)
+    return {"usrt_model_us": ours_us, "pinocchio_usrt_chain_us": ref_us,
+            "usrt_model_ratio_vs_pinocchio": ours_us / ref_us,
+            "usrt_sim_realtime_factor": rtf, "usrt_plant_step_us": step_us,
+            "usrt_base_wrench_us": wrench_us}
+
+
+if __name__ == "__main__":
+    print(run())
