@@ -8,6 +8,7 @@ r3rt:
 usrt:
   K0: [[225.0, 225.0, 225.0, 225.0], "1/s^2"]  # Eq. 7.45, z = (psi_1, psi_2, eta_1, eta_2): omega_n = 15 rad/s
   K1: [[30.0, 30.0, 30.0, 30.0], "1/s"]        # critically damped
-  T_min: [2.0, "N"]                            # minimum cable tension (Eq. 6.39), not given in the text
   T_max: [441.0, "N"]                          # cable rating (section 5.1.4); a command above it is a fallback
+  set_hysteresis: [0.05, "N"]                  # keep the active (A,B,C,D) set while its actuating tensions >= -0.05 N
+  # T_min (Eq. 6.39) is a tail property: taken from the USRT model (usrt.yaml), not repeated here.
   control_period: [1.0, "ms"]

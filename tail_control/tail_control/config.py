@@ -52,6 +52,7 @@ USRT_CONTROL_SCHEMA = {
     "K0": Spec("inverse_time_squared", (4,), positive=True, doc="position gains on z (Eq. 7.45)"),
     "K1": Spec("inverse_time", (4,), positive=True, doc="velocity gains on z (Eq. 7.45)"),
     "T_max": Spec("force", positive=True, doc="largest cable tension a command may hold"),
+    "set_hysteresis": Spec("force", nonnegative=True, doc="negative actuating tension tolerated to keep a cable set"),
     "control_period": Spec("time", positive=True, doc="inner-loop period"),
 }
 
@@ -72,6 +73,7 @@ class UsrtControlParameters:
     K0: tuple
     K1: tuple
     T_max: float
+    set_hysteresis: float
     control_period: float
 
 

@@ -154,13 +154,18 @@ def test_cable_set_choice_and_null_direction_rules():
     u = np.zeros((9, 6))
     u[:] = -1.0
     regular = np.ones(9, dtype=bool)
-    assert choose_cable_set(u, regular, -1, 1e-9) == -1
+    assert choose_cable_set(u, regular, -1, 1e-9, 0.05) == -1
     u[4] = [1, 0, 2, 3, 0, 1]
     u[7] = [0, 1, 1, 3, 0, 1]   # qualifies, smaller total
-    assert choose_cable_set(u, regular, -1, 1e-9) == 7
-    assert choose_cable_set(u, regular, 4, 1e-9) == 4   # keep the active set while it qualifies
+    assert choose_cable_set(u, regular, -1, 1e-9, 0.05) == 7
+    assert choose_cable_set(u, regular, 4, 1e-9, 0.05) == 4   # keep the active set while it qualifies
+    u[4, 1] = -0.04             # inside the hysteresis band: kept ...
+    assert choose_cable_set(u, regular, 4, 1e-9, 0.05) == 4
+    u[4, 1] = -0.06             # ... beyond it: switch
+    assert choose_cable_set(u, regular, 4, 1e-9, 0.05) == 7
     regular[7] = False
-    assert choose_cable_set(u, regular, -1, 1e-9) == 4
+    u[4, 1] = 0.0
+    assert choose_cable_set(u, regular, -1, 1e-9, 0.05) == 4
     ok, n = null_direction(np.array([1.0, -0.5, -0.5]), np.array([0.0, 0.8, -0.8]))
     assert ok and np.allclose(n, np.ones(3) / np.sqrt(3))
     ok, _ = null_direction(np.array([1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]))  # null vector (1,-1,0)

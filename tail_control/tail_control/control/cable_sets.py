@@ -44,23 +44,24 @@ def actuating_solutions(muT, muV, rcond=1e-9):
 
 
 @njit(cache=True)
-def choose_cable_set(u_sets, regular, previous, tol):
+def choose_cable_set(u_sets, regular, previous, tol, keep_tol):
     """Index of the set to use, or -1 when no regular set has all six tensions >= -tol.
 
-    Several sets qualify only when the demanded moment of a segment lies on a
-    cable's own direction (one of the pair's tensions is then ~0, and the two
-    sets that share the other cable give the same tensions).  The rule: keep the
-    previously active set (``previous`` >= 0) while it qualifies -- no switching,
-    hence no chatter in the tensioning term at such boundaries; otherwise the
-    qualifying set with the smallest total actuating tension (least cable load),
-    lowest index on a tie.
+    Several sets qualify when the demanded moment of a segment lies (nearly) on
+    a cable's own direction: one tension of the pair is then ~0 and neighbouring
+    sets give (nearly) the same tensions, so round-off and slow drift would make
+    the choice flicker.  The rule: keep the previously active set (``previous``
+    >= 0) while its smallest actuating tension is >= -keep_tol (a hysteresis
+    band; the negative part is clipped to zero by the caller, an error of at most
+    keep_tol per cable); otherwise the qualifying set with the smallest total
+    actuating tension (least cable load), lowest index on a tie.
     """
+    if previous >= 0 and regular[previous] and u_sets[previous].min() >= -keep_tol:
+        return previous
     best, best_total = -1, np.inf
     for i in range(N_SETS):
         if not regular[i] or u_sets[i].min() < -tol:
             continue
-        if i == previous:
-            return i
         total = u_sets[i].sum()
         if total < best_total:
             best, best_total = i, total

@@ -39,7 +39,8 @@ def outer_loop_acceleration(K0, K1, z, zd, ref: Reference) -> np.ndarray:
 
 
 @njit(cache=True)
-def command_kernel(mu, M, Cqd, d, k, g, T, K0, K1, q, qd, z_des, zd_des, zdd_des, t_min, t_max, previous):
+def command_kernel(mu, M, Cqd, d, k, g, T, K0, K1, q, qd, z_des, zd_des, zdd_des, t_min, t_max, previous,
+                   keep_tol):
     """One USRT command (compiled): Eqs. 7.45, 7.36-7.38 and 7.39-7.42.
 
     Returns (status, cable set index or -1, u).  Status is STATUS_OK,
@@ -56,10 +57,10 @@ def command_kernel(mu, M, Cqd, d, k, g, T, K0, K1, q, qd, z_des, zd_des, zdd_des
     u_sets, regular = actuating_solutions(mu_t, mu_v)
     if not regular.any():
         return STATUS_FALLBACK_SINGULAR, -1, u
-    index = choose_cable_set(u_sets, regular, previous, 1e-9 * max(1.0, np.abs(u_sets).max()))
+    index = choose_cable_set(u_sets, regular, previous, 1e-9 * max(1.0, np.abs(u_sets).max()), keep_tol)
     if index < 0:
         return STATUS_FALLBACK_INFEASIBLE, -1, u
-    u_act = np.maximum(u_sets[index], 0.0)  # clears round-off negatives within the tolerance
+    u_act = np.maximum(u_sets[index], 0.0)  # clips negatives within the tolerance / hysteresis band
     ok, u_ten = tensioning(mu_t, u_act, t_min)
     if not ok:
         return STATUS_FALLBACK_SINGULAR, -1, u
@@ -78,6 +79,7 @@ class UsrtController:
         self.K1 = np.asarray(params.K1, dtype=float)
         self.t_min = float(model.T_min)
         self.t_max = float(params.T_max)
+        self.set_hysteresis = float(params.set_hysteresis)
         self.active_set = -1  # index of the last set used, -1 for none
 
     def step(self, estimate: StateEstimate, ref: Reference) -> ControlOutput:
@@ -95,6 +97,7 @@ class UsrtController:
                 status, index, u = command_kernel(
                     MU, t.M, t.Cqd, t.d, t.k, t.g, t.T, self.K0, self.K1, q, qd,
                     np.asarray(ref.position, float), np.asarray(ref.velocity, float),
-                    np.asarray(ref.acceleration, float), self.t_min, self.t_max, self.active_set)
+                    np.asarray(ref.acceleration, float), self.t_min, self.t_max, self.active_set,
+                    self.set_hysteresis)
         self.active_set = index
         return ControlOutput(u, int(status), NO_CABLE_SET if index < 0 else int(index), error)
