@@ -1,0 +1,97 @@
+"""Virtual-power dynamics (Eqs. 4.1-4.4, 4.29-4.42): mass matrix, loading, energy."""
+import numpy as np
+import pytest
+
+from tail_dynamics.continuum import dynamics as dyn
+from tail_dynamics.continuum.kinematics import disk_frames, jacobians
+from tail_dynamics.continuum.loading import coupling_generalized, elastic_moment_pairs
+from tail_dynamics.continuum.params import load_model
+
+MODELS = {kind: load_model(kind) for kind in ("cable", "rod")}
+
+
+def _q(model, scale, seed, planar=False):
+    q = np.random.default_rng(seed).normal(size=model.n) * scale
+    if planar:
+        q[1::model.dofs] = 0.0
+        if model.dofs == 3:
+            q[2::3] = 0.0
+    return q
+
+
+def _grad(f, q, h=1e-6):
+    g = np.empty_like(q)
+    for j in range(len(q)):
+        e = np.zeros_like(q)
+        e[j] = h
+        g[j] = (f(q + e) - f(q - e)) / (2 * h)
+    return g
+
+
+@pytest.mark.parametrize("kind", ["cable", "rod"])
+def test_mass_matrix_symmetric_positive_definite_and_equal_to_jacobian_sum(kind):
+    model = MODELS[kind]
+    for scale in (0.0, 4.0, 30.0):
+        q = _q(model, scale, 1)
+        M = dyn.mass_matrix(model, q)
+        np.testing.assert_array_equal(M, M.T)
+        assert np.linalg.eigvalsh(M).min() > 0.0
+        # independent assembly of Eq. 4.4's inertial terms from the Jacobians of Eq. 4.2
+        R, _ = disk_frames(model, q)
+        Jw, Jp = jacobians(model, q)
+        ref = sum(model.mass[i - 1] * Jp[i].T @ Jp[i]
+                  + Jw[i].T @ R[i] @ np.diag([model.inertia_radial[i - 1]] * 2
+                                             + [model.inertia_axial[i - 1]]) @ R[i].T @ Jw[i]
+                  for i in range(1, 9))
+        np.testing.assert_allclose(M, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("kind", ["cable", "rod"])
+def test_elastic_generalized_forces_are_the_virtual_power_of_the_moment_pairs(kind):
+    """Eq. 4.4 applied to the bending/torsion moment pairs of Eqs. 4.35-4.41."""
+    model = MODELS[kind].with_(c_bnd=0.0, c_tor=0.0)
+    q = _q(model, 6.0, 2)
+    Jw, _ = jacobians(model, q)
+    pairs = elastic_moment_pairs(model, q)
+    via_moments = sum(Jw[i].T @ pairs[i] for i in range(1, 9))
+    np.testing.assert_allclose(coupling_generalized(model, q, np.zeros(model.n)), via_moments,
+                               rtol=1e-10, atol=1e-14)
+
+
+@pytest.mark.parametrize("kind,planar", [("cable", False), ("rod", True)])
+def test_conservative_forces_are_minus_potential_gradient(kind, planar):
+    """Gravity (Eq. 4.34) and elasticity (Eqs. 4.37-4.41) against finite differences of V."""
+    model = MODELS[kind]
+    q = _q(model, 5.0, 3, planar)
+    Q = dyn.generalized_forces(model, q)           # q_dot = 0, u = 0: no damping, no actuation
+    grad = _grad(lambda x: dyn.potential_energy(model, x), q)
+    cols = slice(None) if not planar else slice(0, None, model.dofs)
+    np.testing.assert_allclose(Q[cols], -grad[cols], rtol=1e-6, atol=1e-8 * np.abs(grad).max())
+
+
+@pytest.mark.parametrize("kind,planar", [("cable", False), ("rod", True)])
+def test_energy_conserved_without_damping_friction_actuation(kind, planar):
+    """Spatial motion with twist (cables) / planar motion (rods) from a random bent state."""
+    model = MODELS[kind].with_(c_bnd=0.0, c_tor=0.0, mu=0.0)
+    q0 = _q(model, 1.0, 4, planar)
+    qd0 = _q(model, 20.0, 5, planar)
+    # RK4 energy error falls as dt^5 here (3e-4 at 50 us, 1e-5 at 25 us: 600 Hz torsion modes)
+    t, qs, qds = dyn.simulate(model, q0, 0.15, qd0=qd0, dt=2.5e-5, record_dt=5e-3)
+    kin = np.array([dyn.kinetic_energy(model, a, b) for a, b in zip(qs, qds)])
+    E = kin + np.array([dyn.potential_energy(model, a) for a in qs])
+    # energy is exchanged (kinetic energy varies by a large fraction) but the total stays put
+    assert np.ptp(kin) > 0.3 * kin.max()
+    assert np.ptp(E) < 5e-5 * np.ptp(kin)
+
+
+def test_damping_dissipates_at_the_rayleigh_rate():
+    """dE/dt = -q_dot^T C q_dot for the damping of Eq. 4.42 (reading in doc/continuum.md)."""
+    model = MODELS["cable"].with_(mu=0.0)
+    q = _q(model, 2.0, 6)
+    qd = _q(model, 3.0, 7)
+    undamped = model.with_(c_bnd=0.0, c_tor=0.0)
+    dQ = dyn.generalized_forces(model, q, qd) - dyn.generalized_forces(undamped, q, qd)
+    C = np.tile([model.c_bnd * model.L0, model.c_bnd * model.L0, model.c_tor], 8)
+    np.testing.assert_allclose(dQ, -C * qd, rtol=1e-9,
+                               atol=1e-12 * np.abs(dyn.generalized_forces(model, q, qd)).max())
+    assert qd @ dQ < 0
