@@ -8,13 +8,15 @@ See ``tail_dynamics/doc/usrt.md``.
 from .base_loading import R_LC_T, base_wrench, extended_base_wrench, normalized_base_wrench
 from .bending_plane import (bending_plane_to_pitch_yaw, net_angles_to_segment_bend,
                             pitch_yaw_to_bending_plane, segment_bend_to_net_angles)
-from .cable_plant import PlantStep, plant_acceleration, plant_step, static_equilibrium
+from .cable_plant import (PlantStep, SpoolRun, plant_acceleration, plant_step, simulate_spools,
+                          static_equilibrium)
 from .dynamics import (DynamicsTerms, cable_displacements, cable_velocities, check_tensions,
                        coriolis_vector, damping_vector, dynamics_terms, elastic_potential,
                        elastic_vector, forward_dynamics, gravity_potential, gravity_vector,
                        inverse_dynamics, kinetic_energy, mass_matrix, potential_energy,
                        reduced_state_matrix, transmission_matrix)
 from .kinematics import LinkKinematics, link_kinematics
+from .planning import CablePlan, uniform_joint_plan
 from .params import (JOINTS_PER_SEGMENT, N_CABLES, N_JOINTS, SCHEMA, UsrtModel, load_usrt,
                      model_from_mapping)
 
@@ -22,7 +24,8 @@ __all__ = [
     "R_LC_T", "base_wrench", "extended_base_wrench", "normalized_base_wrench",
     "bending_plane_to_pitch_yaw", "pitch_yaw_to_bending_plane",
     "segment_bend_to_net_angles", "net_angles_to_segment_bend",
-    "PlantStep", "plant_step", "plant_acceleration", "static_equilibrium",
+    "PlantStep", "plant_step", "plant_acceleration", "static_equilibrium", "SpoolRun",
+    "simulate_spools", "CablePlan", "uniform_joint_plan",
     "DynamicsTerms", "dynamics_terms", "mass_matrix", "coriolis_vector", "damping_vector",
     "elastic_vector", "gravity_vector", "transmission_matrix", "forward_dynamics",
     "inverse_dynamics", "check_tensions", "cable_displacements", "cable_velocities",

@@ -10,11 +10,13 @@ from the COM Jacobians (Eq. 6.71, ``sum m Jp^T Jp + Jw^T I Jw``).  ``g`` is
 ``dV_grav/dq`` (the sign note in :mod:`.loading` applies).
 
 Why compiled (numba) and not vectorized numpy: the chain is a cumulative
-product of 3x3 rotations and a recursion of accelerations, inherently
-sequential over the six links; done with numpy ufuncs on 3-vectors every
-operation costs ~1 us of call overhead, and one evaluation of all terms needs a
-few hundred of them (measured ~0.3-0.5 ms for a numpy loop version, far above
-the 40 us target).  The compiled kernels evaluate everything in a few us.
+product of rotations and a recursion of velocities and accelerations, sequential
+over the six links, and even the parts that vectorize over links pay numpy's
+per-call overhead (measured here: ``np.cross`` of two 3-vectors 22 us, a batched
+6x3x3 ``einsum`` or matmul 2.5 us, ``R @ v`` 1 us).  A numpy formulation needs
+tens of such calls per evaluation, which cannot meet the target of 10x
+Pinocchio's crba + rnea (~4-5 us); the compiled kernels evaluate every term of
+Eq. 6.41 in ~5 us of kernel time (~10 us per call from Python).
 """
 from __future__ import annotations
 
@@ -23,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .kinematics import OK, as_state, chain, check_state, raise_for_status
+from .kinematics import NOT_FINITE, OK, as_state, chain, check_state, raise_for_status
 from ._linalg import add, axpy, cross, dot, matvec, mtv, mv, put, scl, sub, v3
 from .loading import cables, coupling, elastic_energy
 from .params import N_JOINTS, P_GRAV, P_INER, P_LJC, P_LJJ, P_MASS, UsrtModel
@@ -151,7 +153,7 @@ def terms_kernel(P, q, qd):
     if status == OK:
         for r in range(n):
             if not np.isfinite(qd[r]):
-                status = 1
+                status = NOT_FINITE
     if status != OK:
         z = np.zeros(n)
         return status, np.zeros((n, n)), z, z, z, z, np.zeros((n, 6)), np.zeros(6), np.zeros((6, n))
