@@ -21,8 +21,9 @@ integrator does.  The light links (I ~ 5e-5 kg m^2) and the joint and cable
 damping make over-damped internal modes with rates up to ~7500 1/s, which an
 explicit Runge-Kutta 4 at 1 kHz cannot take (its real-axis limit is 2.8/dt);
 treated implicitly they are unconditionally stable, and the remaining
-elastic/cable oscillations (up to ~1400 rad/s) satisfy the symplectic-Euler
-bound omega dt < 2 at dt = 1 ms.
+elastic/cable oscillations (930 rad/s at rest, ~1960 rad/s with all joints in
+their limits and the cables far over-stretched) satisfy the symplectic-Euler
+bound omega dt < 2 at dt = 1 ms (use ``substeps`` for harsher cases).
 """
 from __future__ import annotations
 
