@@ -5,16 +5,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tail_dynamics.usrt import (base_wrench, link_kinematics, cable_displacements, cable_velocities, dynamics_terms,
+from tail_dynamics.usrt import (base_wrench, cable_displacements, cable_velocities, dynamics_terms,
                                 elastic_potential, forward_dynamics, gravity_potential,
-                                inverse_dynamics, kinetic_energy, load_usrt, mass_matrix,
-                                transmission_matrix)
+                                inverse_dynamics, kinetic_energy, link_kinematics, load_usrt,
+                                mass_matrix, transmission_matrix)
 from tail_dynamics.usrt.base_loading import R_LC_T
 from tail_dynamics.usrt.pinocchio_reference import PIN_ORDER, pinocchio_chain
 
 MODEL = load_usrt()
 RNG = np.random.default_rng(20261213)
-# random states inside the joint workspace (some beyond beta_lim to exercise the limit)
+# random states inside the joint workspace, and one with every joint beyond beta_lim
 STATES = [RNG.uniform(-0.45, 0.45, 12) for _ in range(4)] + [np.full(12, 0.45)]
 RATES = [RNG.uniform(-3, 3, 12) for _ in STATES]
 PIN = pinocchio_chain(MODEL)
@@ -125,7 +125,7 @@ def test_forward_and_inverse_dynamics_are_inverse(i):
 def test_base_wrench_matches_pinocchio_joint_wrench(i):
     """Eqs. 6.90-6.91 = link 0 weight + the wrench Pinocchio's RNEA passes through joint 1."""
     q, qd = STATES[i], RATES[i]
-    qdd = RNG.uniform(-20, 20, 12)
+    qdd = np.random.default_rng(i).uniform(-20, 20, 12)
     pin.rnea(PIN, PIN_DATA, q[PIN_ORDER], qd[PIN_ORDER], qdd[PIN_ORDER])
     pin.forwardKinematics(PIN, PIN_DATA, q[PIN_ORDER])   # joint placements oMi (f kept)
     f1 = PIN_DATA.oMi[1].act(PIN_DATA.f[1])     # joint-1 subtree wrench, world frame at origin
@@ -138,7 +138,7 @@ def test_base_wrench_matches_pinocchio_joint_wrench(i):
 
 def test_frames_and_positions_match_pinocchio_forward_kinematics():
     data = PIN.createData()
-    q = RNG.uniform(-0.5, 0.5, 12)
+    q = np.random.default_rng(5).uniform(-0.5, 0.5, 12)
     pin.forwardKinematics(PIN, data, q[PIN_ORDER])
     kin = link_kinematics(MODEL, q)
     for j in range(6):
