@@ -216,6 +216,22 @@ def transmission_state(model, q, qd=None, u=None, saturation=None):
     return _terms(packed(model), q, qd, _inputs(model, u), sat)[3]
 
 
+def transmission_iterates(model, q, u, saturation=None, qd=None):
+    """Every friction iterate at (q, q_dot): cable tensions (iterations, 8, 3) or rod
+    contact magnitudes (6, iterations + 1, 8) with row 0 the frictionless estimate
+    (Eqs. 4.44-4.45 / 4.54-4.58; the count is model.friction_iterations)."""
+    q, qd = _state(model, q, qd)
+    sat = np.nan if saturation is None else float(saturation)
+    P = packed(model)
+    R, p, w, v, wd, acc, Tw, Tv = chain(q, qd, model.L0, model.dofs)
+    u = _inputs(model, u)
+    if model.kind == ROD:
+        return rod_loads(R, p, q, qd, model.L0, P[9], P[10], u, model.mu, model.d_sat,
+                         model.friction_iterations, sat, model.contact_regularization)[4]
+    return cable_loads(R, p, w, v, P[9], u, model.mu, model.d_sat, model.friction_iterations,
+                       sat)[3]
+
+
 def forward_dynamics(model, q, qd, u=None):
     """q_ddot = M^-1 (Q - h)."""
     q, qd = _state(model, q, qd)
