@@ -170,3 +170,4 @@ def test_cable_set_choice_and_null_direction_rules():
     assert ok and np.allclose(n, np.ones(3) / np.sqrt(3))
     ok, _ = null_direction(np.array([1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]))  # null vector (1,-1,0)
     assert not ok
+

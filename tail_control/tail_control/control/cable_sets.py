@@ -111,3 +111,4 @@ def tensioning(muT, u_act, t_min):
     u_ten[0:3] = a1 * n1 - ten456
     u_ten[3:6] = ten456
     return True, u_ten
+

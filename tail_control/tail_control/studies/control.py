@@ -10,7 +10,7 @@
   yaw-bending and rolling motions of section 6.2.5, each with the nominal
   plant, a plant with 10 % heavier links and (USRT) cable friction, and with
   the sensor models + estimators in the loop; plus the USRT step response
-  against Eq. 7.46;
+  against Eq. 7.46 at the loop period and a 4x faster one;
 * ``summary.json``: the numbers quoted in tail_control/doc/control.md.
 """
 from __future__ import annotations
@@ -165,27 +165,30 @@ def _usrt_runs(out_dir: Path, model, control, sensors) -> dict:
             name = f"usrt_{motion}_{variant}"
             log = _usrt_run(model, plant_model, control, ref, sense, t_end)
             out[name] = _record(out_dir, name, log, log.q @ MU.T, labels, tensions)
-    # Step response against Eq. 7.46
+    # Step response against Eq. 7.46, at the loop period and a 4x faster one (the deviation is structural).
     z_step = np.radians([10.0, 5.0, -10.0, 8.0])
-    c = UsrtController(model, control)
-    plant = UsrtPlant(model, np.zeros(12))
-    run_closed_loop(plant, c, hold(np.zeros(4)), true_state(12), 1.0, control.control_period)
-    log = run_closed_loop(plant, c, hold(z_step), true_state(12), 0.8, control.control_period)
-    z = log.q @ MU.T
-    e = z - log.ref
-    pred = linear_error_odes(np.array(control.K0), np.array(control.K1), log.t, e[0], log.qd[0] @ MU.T)
-    rec = _record(out_dir, "usrt_step", log, z, labels, tensions)
-    rec["max_deviation_from_eq_7_46_deg"] = np.degrees(np.abs(e - pred).max(axis=0)).tolist()
-    rec["max_deviation_from_eq_7_46_fraction_of_step"] = float(np.abs(e - pred).max() / np.abs(z_step).max())
-    fig, ax = subplots(figsize=(8, 4))
-    for i, lab in enumerate(labels):
-        line, = ax.plot(log.t, np.degrees(e[:, i]), label=f"{lab} simulated")
-        ax.plot(log.t, np.degrees(pred[:, i]), "--", color=line.get_color(), label=f"{lab} Eq. 7.46")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("z error [deg]")
-    ax.legend(ncol=2, fontsize=8)
-    save_figure(fig, out_dir / "usrt_step_vs_eq_7_46.png")
-    out["usrt_step"] = rec
+    for dt in (control.control_period, control.control_period / 4):
+        name = f"usrt_step_{dt * 1e3:g}ms"
+        c = UsrtController(model, control)
+        plant = UsrtPlant(model, np.zeros(12), substeps=max(1, int(round(dt / 2.5e-4))))
+        run_closed_loop(plant, c, hold(np.zeros(4)), true_state(12), 1.0, dt)
+        log = run_closed_loop(plant, c, hold(z_step), true_state(12), 0.8, dt)
+        z = log.q @ MU.T
+        e = z - log.ref
+        pred = linear_error_odes(np.array(control.K0), np.array(control.K1), log.t, e[0], log.qd[0] @ MU.T)
+        rec = _record(out_dir, name, log, z, labels, tensions)
+        rec["max_deviation_from_eq_7_46_deg"] = np.degrees(np.abs(e - pred).max(axis=0)).tolist()
+        rec["max_deviation_from_eq_7_46_fraction_of_step"] = float(np.abs(e - pred).max() / np.abs(z_step).max())
+        fig, ax = subplots(figsize=(8, 4))
+        for i, lab in enumerate(labels):
+            line, = ax.plot(log.t, np.degrees(e[:, i]), label=f"{lab} simulated")
+            ax.plot(log.t, np.degrees(pred[:, i]), "--", color=line.get_color(), label=f"{lab} Eq. 7.46")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("z error [deg]")
+        ax.set_title(f"{name}: z error vs Eq. 7.46")
+        ax.legend(ncol=2, fontsize=8)
+        save_figure(fig, out_dir / f"{name}_vs_eq_7_46.png")
+        out[name] = rec
     return out
 
 
