@@ -14,7 +14,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.optimize import fsolve
 
+from tail_dynamics.continuum import dynamics as lumped
+from tail_dynamics.continuum import kinematics as lumped_kinematics
 from tail_dynamics.continuum import params as continuum_params
 from tail_dynamics.continuum import reference_rod as rr
 from tail_dynamics.params import config_dir, load_parameters
@@ -158,12 +161,12 @@ def test_prototype_first_frequency_matches_rayleigh(prototype):
     assert rr.first_natural_frequency(prototype) == pytest.approx(f_rayleigh, rel=0.015)
 
 
-def test_penalty_stiffness_does_not_bias_sag():
-    """Tenfold stiffer shear/axial penalties change the cable robot's sag by < 0.3 %."""
-    model = rr.reference_model(rr.TABLE_4_1_CABLE)
+def test_penalty_stiffness_does_not_bias_sag(bare):
+    """Tenfold stiffer shear/axial penalties change the core's sag by < 0.3 %
+    (measured 0.12 % of the tip sag, here and on the loaded cable robot)."""
     stiff = rr.RodDiscretization(shear_penalty=1e-1, axial_penalty=1e-2, time_step=6e-6)
-    base = rr.static_sag(model)
-    stiffer = rr.static_sag(model, stiff)
+    base = rr.static_sag(bare, damping_rate=160.0)
+    stiffer = rr.static_sag(bare, stiff, damping_rate=160.0)
     np.testing.assert_allclose(stiffer[:, 0], base[:, 0], rtol=0, atol=3e-3 * abs(base[-1, 0]))
 
 
@@ -172,3 +175,17 @@ def test_dominant_frequency_recovers_known_sinusoid():
     t = np.arange(0.0, 0.5, 5e-4)
     x = -0.01 + 0.008 * np.cos(2 * np.pi * 5.123 * t + 0.3) + 4e-4 * np.sin(2 * np.pi * 32.0 * t)
     assert rr.dominant_frequency(t, x) == pytest.approx(5.123, rel=2e-3)
+
+
+@pytest.mark.parametrize("kind", ["cable", "rod"])
+def test_lumped_model_static_sag_matches_reference_with_its_mass_distribution(kind):
+    """Cross-check of the virtual-power model (Sections 4.3-4.5, zero actuation):
+    its static equilibrium vs the Cosserat rod with the subsegment material
+    carried by the disks as in the tables.  Measured: 0.6 % (cable) and
+    0.1 % (rod) of the tip sag."""
+    model = continuum_params.load_model(kind)
+    q = fsolve(lambda q: lumped.generalized_forces(model, q), np.full(model.n, 1e-3), xtol=1e-12)
+    lumped_disks = lumped_kinematics.disk_positions(model, q)
+    reference = rr.mass_at_disks(rr.reference_model(model))
+    ref_disks = rr.static_sag(reference, rr.RodDiscretization(time_step=6e-6))
+    np.testing.assert_allclose(lumped_disks, ref_disks, rtol=0, atol=0.015 * abs(ref_disks[-1, 0]))

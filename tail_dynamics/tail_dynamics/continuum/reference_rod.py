@@ -39,7 +39,7 @@ Numerics (see doc/continuum_reference.md for the measured sensitivity)
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Mapping
 
 import elastica as ea
@@ -272,6 +272,24 @@ def bare_cantilever(params: Any, n_subsegments: int = 8,
         gravity=np.array([-float(_lookup(params, "g")), 0.0, 0.0]))
 
 
+def mass_at_disks(model: RodReferenceModel, distributed_fraction: float = 0.1) -> RodReferenceModel:
+    """The same rod with its material's mass moved onto the distal disks.
+
+    The lumped virtual-power model carries each subsegment's material with
+    the disk at its distal end (Table 4.1's "disk and subsegment" bodies);
+    this variant does the same with all but ``distributed_fraction`` of it
+    (the rod needs some mass on every node), so that a comparison with the
+    lumped model isolates the kinematic discretization.  Stiffness is
+    unchanged.  The lighter free nodes need a smaller time step: 6e-6 s
+    for ``distributed_fraction = 0.1``.
+    """
+    moved = (1.0 - distributed_fraction) * model.line_density * model.subsegment_length
+    return replace(model, line_density=distributed_fraction * model.line_density,
+                   point_mass=model.point_mass + moved,
+                   point_inertia_radial=model.point_inertia_radial
+                   + moved * model.subsegment_length**2 / 12.0)
+
+
 # --------------------------------------------------------------------------- PyElastica set-up
 
 class _Simulator(ea.BaseSystemCollection, ea.Constraints, ea.Forcing, ea.Damping):
@@ -340,9 +358,11 @@ def build_simulation(model: RodReferenceModel,
         return np.concatenate([values[:1], values])  # ghost copies subsegment 1
 
     # Rod material per element (bundle of core and, if any, actuation rods).
+    # The penalty stiffnesses use the cross-section of the bending members
+    # (EI = E A d^2/16 for round strands), independent of the mass data.
     mu = per_element(model.line_density)
-    area = mu / model.density
     radius_of_gyration_sq = model.core_diameter**2 / 16.0   # solid round strand
+    area = per_element(model.bending_stiffness) / (model.youngs_modulus * radius_of_gyration_sq)
     rod.mass[:] = 0.0
     rod.mass[:-1] += 0.5 * mu * dl
     rod.mass[1:] += 0.5 * mu * dl
