@@ -31,7 +31,7 @@ from .loading import cables, coupling, elastic_energy
 from .params import N_JOINTS, P_GRAV, P_INER, P_LJC, P_LJJ, P_MASS, UsrtModel
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _world_inertia_times(P, R, i, w):
     """I_{i,bdy} w with I_{i,bdy} = R_i I^i R_i^T (Eq. 6.64), link i = 1..6."""
     b = mtv(R[i], w)
