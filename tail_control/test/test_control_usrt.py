@@ -51,6 +51,8 @@ def test_control_law_identities_at_random_states():
         out = c.step(_estimate(q, qd), ref)
         assert out.status == STATUS_OK
         t = usrt.dynamics_terms(MODEL, q, qd)
+        # co-routed cables k and k+3 act alike on segment 1 (the premise of Eq. 7.41)
+        np.testing.assert_allclose((MU @ t.T)[[0, 2], :3], (MU @ t.T)[[0, 2], 3:], rtol=1e-12, atol=1e-15)
         a_ol = outer_loop_acceleration(K0, K1, MU @ q, MU @ qd, ref)
         qdd = usrt.forward_dynamics(MODEL, q, qd, out.u)
         scale = np.abs(MU @ t.M @ a_ol).max() + 1e-3
