@@ -59,4 +59,4 @@ def test_first_natural_frequency_matches_the_free_oscillation():
     up = np.where((x[:-1] < 0) & (x[1:] >= 0))[0]
     crossings = t[up] - x[up] * (t[up + 1] - t[up]) / (x[up + 1] - x[up])
     period = np.mean(np.diff(crossings))
-    np.testing.assert_allclose(1.0 / period, f1, rtol=2e-3)
+    np.testing.assert_allclose(1.0 / period, f1, rtol=1e-6)   # measured 3e-11
