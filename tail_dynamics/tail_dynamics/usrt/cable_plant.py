@@ -12,8 +12,9 @@ Two ways to drive it, one step function (:func:`plant_step`):
   where ``delta_k`` is the cable path elongation inside the tail (Eq. 6.59) and
   ``s_k`` the cable the spool has paid out beyond the extended configuration.  A cable
   is stretched, and pulls, when the tail path is longer than the cable paid out;
-  ``T_min`` is the preload a spool holds at zero error, so a passive cable does not
-  go slack (section 5.2.2).  Chapter 6 plans ``s_k = delta_k,des`` kinematically.
+  ``T_min`` is the preload a spool holds at zero error, so every cable is taut at the
+  planned configuration (a passive cable still slackens when the tail runs ahead of
+  the plan, section 5.2.2).  Chapter 6 plans ``s_k = delta_k,des`` kinematically.
 
 Integration (:func:`semi_implicit_euler`, one compiled kernel per step):
 symplectic Euler with the damping taken linearly implicit, as MuJoCo's Euler
@@ -38,6 +39,7 @@ from .dynamics import (accelerations, check_tensions, dynamics_terms, forward_dy
                        solve_spd, terms_kernel)
 from .kinematics import OK, as_state, check_state, raise_for_status
 from .params import N_JOINTS, P_CC, P_CDMP, P_KC, P_TMIN, UsrtModel
+
 
 @njit(cache=True)
 def spool_tensions(P, delta, delta_dot, s, s_dot):
