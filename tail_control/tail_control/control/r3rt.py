@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from tail_dynamics.r3rt import dynamics_terms, gravity_vector, transmission_matrix
 
 from ..config import R3rtControlParameters
@@ -21,18 +22,23 @@ from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_SING
                      ControlOutput, Reference)
 
 
+@njit(cache=True)
+def _linearizing_input(M, Cqd, g, T_inv, K0, K1, q, qd, q_des, qd_des, qdd_des):
+    v = qdd_des - K0 * (q - q_des) - K1 * (qd - qd_des)
+    return T_inv @ (M @ v + Cqd + g)
+
+
 def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des, T_inv=None) -> np.ndarray:
     """u of Eq. 7.34 for diagonal gains K0, K1 (3-vectors).
 
     ``T_inv``: T^-1 when already known (T of Eq. 6.32 does not depend on q);
-    otherwise T(q) is solved for, raising LinAlgError if singular.
+    otherwise T(q) is inverted, raising LinAlgError if singular.
     """
     M, Cqd, g = dynamics_terms(model, q, qd)
-    v = qdd_des - K0 * (q - q_des) - K1 * (qd - qd_des)
-    rhs = M @ v + Cqd + g
     if T_inv is None:
-        return np.linalg.solve(transmission_matrix(model, q), rhs)
-    return T_inv @ rhs
+        T_inv = np.linalg.inv(transmission_matrix(model, q))
+    f = lambda a: np.asarray(a, dtype=float)  # noqa: E731
+    return _linearizing_input(M, Cqd, g, T_inv, K0, K1, f(q), f(qd), f(q_des), f(qd_des), f(qdd_des))
 
 
 def gravity_hold(model, q) -> np.ndarray:

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from enum import IntFlag
 
 import numpy as np
+from numba import njit
 
 
 class EstimateFlag(IntFlag):
@@ -40,6 +41,21 @@ class StateEstimate:
         return self.flags == EstimateFlag.NONE
 
 
+@njit(cache=True)
+def _merge(held_q, held_qd, seen_q, seen_qd, q, qd, q_ok, qd_ok):
+    """In place: held <- new where ok; seen |= ok.  Returns True when every coordinate has been seen."""
+    all_seen = True
+    for i in range(held_q.size):
+        if q_ok[i]:
+            held_q[i] = q[i]
+            seen_q[i] = True
+        if qd_ok[i]:
+            held_qd[i] = qd[i]
+            seen_qd[i] = True
+        all_seen &= seen_q[i] and seen_qd[i]
+    return all_seen
+
+
 class LastGoodHold:
     """Merges a frame's values with the last good ones, coordinate by coordinate."""
 
@@ -50,15 +66,13 @@ class LastGoodHold:
         self.seen_qd = np.zeros(n, dtype=bool)
 
     def merge(self, stamp, q, qd, q_ok, qd_ok, flags) -> StateEstimate:
-        """Keep ``q[q_ok]``, ``qd[qd_ok]``; hold the rest; return the estimate."""
-        self.q = np.where(q_ok, q, self.q)
-        self.qd = np.where(qd_ok, qd, self.qd)
-        self.seen_q |= q_ok
-        self.seen_qd |= qd_ok
-        if not (self.seen_q.all() and self.seen_qd.all()):
+        """Keep ``q[q_ok]``, ``qd[qd_ok]``; hold the rest; return the estimate (``flags``: int or EstimateFlag)."""
+        q_ok = np.array(q_ok, dtype=np.bool_)
+        qd_ok = np.array(qd_ok, dtype=np.bool_)
+        if not _merge(self.q, self.qd, self.seen_q, self.seen_qd, np.asarray(q, dtype=float),
+                      np.asarray(qd, dtype=float), q_ok, qd_ok):
             flags |= EstimateFlag.NO_PRIOR
-        return StateEstimate(float(stamp), self.q.copy(), self.qd.copy(), np.asarray(q_ok, bool).copy(),
-                             np.asarray(qd_ok, bool).copy(), EstimateFlag(flags))
+        return StateEstimate(float(stamp), self.q.copy(), self.qd.copy(), q_ok, qd_ok, EstimateFlag(flags))
 
     def stale(self, stamp) -> StateEstimate:
         """The held estimate, every coordinate invalid, flagged stale."""

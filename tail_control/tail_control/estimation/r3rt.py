@@ -127,6 +127,5 @@ class R3rtEstimator:
             *self._args, self._roll_encoder)
         if q_ok[0]:
             self._roll_encoder = roll
-        flags = (EstimateFlag.NAN if any_nan else EstimateFlag.NONE) | (
-            EstimateFlag.OUT_OF_RANGE if out_of_range else EstimateFlag.NONE)
+        flags = (int(EstimateFlag.NAN) if any_nan else 0) | (int(EstimateFlag.OUT_OF_RANGE) if out_of_range else 0)
         return self._hold.merge(frame.stamp, q, qd, q_ok, qd_ok, flags)

@@ -49,7 +49,6 @@ class UsrtEstimator:
         gyros = np.ascontiguousarray(frame.gyros, dtype=float).reshape(us.N_JOINTS + 1, 3)
         q, qd, angle_ok, rate_ok, any_nan, unreachable = us.estimate_joints(
             *self._args, distances, gyros, self._hold.q)
-        flags = (EstimateFlag.NAN if any_nan else EstimateFlag.NONE) | (
-            EstimateFlag.OUT_OF_RANGE if unreachable else EstimateFlag.NONE)
+        flags = (int(EstimateFlag.NAN) if any_nan else 0) | (int(EstimateFlag.OUT_OF_RANGE) if unreachable else 0)
         return self._hold.merge(frame.stamp, q, qd, np.concatenate((angle_ok, angle_ok)),
                                 np.concatenate((rate_ok, rate_ok)), flags)
