@@ -24,16 +24,25 @@ STEADY_WINDOW = 1.0      # s, averaging window for the steady-state component
 
 # ------------------------------------------------------------------ signal helpers
 
-def first_drop_and_return(t, x):
+def first_drop_and_return(t, x, prominence=0.1):
     """Time of the first extremum of x (the drop/deflection) and the time from it
-    to the next extremum (the return), from sign changes of dx/dt."""
-    dx = np.diff(x)
-    sign = np.sign(dx)
-    nz = np.nonzero(sign)[0]
-    turns = [i for a, i in zip(nz[:-1], nz[1:]) if sign[a] != sign[i]]
-    if len(turns) < 2:
-        return float("nan"), float("nan")
-    return float(t[turns[0]]), float(t[turns[1]] - t[turns[0]])
+    to the next extremum (the return).  Extrema are zig-zag pivots: x must turn
+    back by more than ``prominence`` of its range, so higher-mode wiggles on the
+    way are skipped."""
+    threshold = prominence * np.ptp(x)
+    pivots, e, direction = [], 0, 0
+    for i in range(1, len(x)):
+        if direction == 0:
+            if abs(x[i] - x[0]) > threshold:
+                direction, e = np.sign(x[i] - x[0]), i
+        elif (x[i] - x[e]) * direction > 0:
+            e = i
+        elif (x[e] - x[i]) * direction > threshold:
+            pivots.append(e)
+            direction, e = -direction, i
+        if len(pivots) == 2:
+            return float(t[pivots[0]]), float(t[pivots[1]] - t[pivots[0]])
+    return float("nan"), float("nan")
 
 
 def spectrum(t, x):
