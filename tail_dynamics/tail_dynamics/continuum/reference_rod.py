@@ -28,14 +28,15 @@ Conventions
 
 Numerics (see doc/continuum_reference.md for the measured sensitivity)
     PyElastica integrates explicitly (position Verlet).  With the physical
-    shear/axial stiffness and the core's tiny rotary inertia the stable time
+    shear/axial stiffness and the wire's tiny rotary inertia the stable time
     step would be ~1e-7 s.  The lumped model and Euler-Bernoulli theory treat
     the core as unshearable and inextensible and its rotary inertia is
     negligible next to the disks', so :class:`RodDiscretization` softens the
-    shear and axial stiffness to penalty values (still ~100x stiffer than
-    needed to keep those strains below 1e-3 of the bending strains) and
-    inflates only the *core's own* rotary inertia; the disks' inertias are
-    added unscaled.  This permits a time step of 2e-5 s.
+    shear and axial stiffness to penalty values (their compliance adds 0.12 %
+    to the tip sag) and inflates only the rod material's own rotary inertia;
+    the disks' inertias are added unscaled.  This permits a time step of
+    2e-5 s.  The clamp uses a ghost element behind the base (see
+    :func:`build_simulation`).
 """
 from __future__ import annotations
 
@@ -106,10 +107,6 @@ class RodReferenceModel:
     @property
     def length(self) -> float:
         return self.n_subsegments * self.subsegment_length
-
-    @property
-    def total_mass(self) -> float:
-        return float(np.sum(self.line_density) * self.subsegment_length + np.sum(self.point_mass))
 
 
 @dataclass(frozen=True)
@@ -273,15 +270,17 @@ def bare_cantilever(params: Any, n_subsegments: int = 8,
 
 
 def mass_at_disks(model: RodReferenceModel, distributed_fraction: float = 0.1) -> RodReferenceModel:
-    """The same rod with its material's mass moved onto the distal disks.
+    """The same rod with its material's mass moved onto the disks.
 
-    The lumped virtual-power model carries each subsegment's material with
-    the disk at its distal end (Table 4.1's "disk and subsegment" bodies);
-    this variant does the same with all but ``distributed_fraction`` of it
-    (the rod needs some mass on every node), so that a comparison with the
-    lumped model isolates the kinematic discretization.  Stiffness is
-    unchanged.  The lighter free nodes need a smaller time step: 6e-6 s
-    for ``distributed_fraction = 0.1``.
+    The lumped virtual-power model puts one subsegment's worth of core (and
+    rod) material into each disk body (Tables 4.1/4.3, "disk and
+    subsegment"; section 4.6.2: the material surrounding each disk, none for
+    the first half of subsegment 1, a spurious half beyond disk 8).  This
+    variant moves all but ``distributed_fraction`` of subsegment ``i``'s
+    material onto disk ``i`` (the rod needs some mass on every node), so that
+    a comparison with the lumped model isolates its kinematic discretization.
+    Stiffness is unchanged.  The lighter free nodes need a smaller time step:
+    6e-6 s for ``distributed_fraction = 0.1``.
     """
     moved = (1.0 - distributed_fraction) * model.line_density * model.subsegment_length
     return replace(model, line_density=distributed_fraction * model.line_density,
