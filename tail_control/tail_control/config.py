@@ -46,6 +46,7 @@ R3RT_CONTROL_SCHEMA = {
     "K0": Spec("inverse_time_squared", (3,), positive=True, doc="position gains (Eq. 7.34)"),
     "K1": Spec("inverse_time", (3,), positive=True, doc="velocity gains (Eq. 7.34)"),
     "control_period": Spec("time", positive=True, doc="inner-loop period"),
+    "command_hold": Spec("time", nonnegative=True, doc="how long the last OK command rides through fallbacks"),
 }
 
 USRT_CONTROL_SCHEMA = {
@@ -54,6 +55,7 @@ USRT_CONTROL_SCHEMA = {
     "T_max": Spec("force", positive=True, doc="largest cable tension a command may hold"),
     "set_hysteresis": Spec("force", nonnegative=True, doc="negative actuating tension tolerated to keep a cable set"),
     "control_period": Spec("time", positive=True, doc="inner-loop period"),
+    "command_hold": Spec("time", nonnegative=True, doc="how long the last OK command rides through fallbacks"),
 }
 
 
@@ -64,6 +66,7 @@ class R3rtControlParameters:
     K0: tuple
     K1: tuple
     control_period: float
+    command_hold: float
 
 
 @dataclass(frozen=True)
@@ -75,6 +78,7 @@ class UsrtControlParameters:
     T_max: float
     set_hysteresis: float
     control_period: float
+    command_hold: float
 
 
 @dataclass(frozen=True)

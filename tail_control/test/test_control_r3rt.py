@@ -92,3 +92,38 @@ def test_feedforward_equals_inverse_dynamics_at_zero_error():
         StateEstimate(0.0, q, qd, np.ones(3, bool), np.ones(3, bool), EstimateFlag.NONE), Reference(q, qd, qdd))
     np.testing.assert_allclose(out.u, r3rt.inverse_dynamics(MODEL, q, qd, qdd), rtol=1e-10, atol=1e-10)
     assert out.tracking_error == pytest.approx(np.zeros(3))
+
+
+def test_loop_survives_repeated_and_corrupt_frames():
+    """Every 40th frame repeats the previous sequence number, every 55th has a NaN voltage: those steps
+    send the safe command with STATUS_ESTIMATE_INVALID, the others track; nothing raises."""
+    from tail_control.closed_loop import Sensing
+    from tail_control.estimation.frames import R3rtEncoderFrame
+    from tail_control.estimation.r3rt import R3rtEstimator
+    from tail_control.estimation.r3rt import sensor_frame as frame_of
+
+    def measure(t, k, q, qd):
+        f = frame_of(SENSORS, q, qd, t, k - 1 if k % 40 == 39 else k)
+        if k % 55 == 54:
+            f = R3rtEncoderFrame(f.stamp, f.sequence, f.encoder_counts, np.array([np.nan, 0.0, 0.0]))
+        return f
+
+    log = _run(MODEL, Sensing(measure, R3rtEstimator(SENSORS).update))
+    bad = (np.arange(len(log.t)) % 40 == 39) | (np.arange(len(log.t)) % 55 == 54)
+    assert np.all(log.status[bad] == STATUS_ESTIMATE_INVALID) and np.all(log.status[~bad] == STATUS_OK)
+    assert np.abs(log.q[-1] - log.ref[-1]).max() < np.radians(0.05)
+
+
+def test_fallback_repeats_last_ok_command_then_holds_gravity():
+    c = R3rtController(MODEL, CONTROL)
+    q = np.radians([30.0, 10.0, -5.0])
+    good = StateEstimate(0.0, q, np.zeros(3), np.ones(3, bool), np.ones(3, bool), EstimateFlag.NONE)
+    ok = c.step(good, Reference(q + 0.1, np.zeros(3), np.zeros(3)))
+    bad = StateEstimate(0.0, q, np.zeros(3), np.ones(3, bool), np.ones(3, bool), EstimateFlag.STALE)
+    n_hold = int(CONTROL.command_hold / CONTROL.control_period + 1e-9)
+    outs = [c.step(bad, reference(0.0)) for _ in range(n_hold + 2)]
+    assert all(o.status == STATUS_ESTIMATE_INVALID for o in outs)
+    for o in outs[:n_hold]:
+        np.testing.assert_array_equal(o.u, ok.u)
+    for o in outs[n_hold:]:
+        np.testing.assert_allclose(o.u, gravity_hold(MODEL, q))

@@ -173,3 +173,48 @@ def test_cable_set_choice_and_null_direction_rules():
     ok, _ = null_direction(np.array([1.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]))  # null vector (1,-1,0)
     assert not ok
 
+
+
+def test_loop_survives_bad_sensor_frames():
+    """NaN and impossible distances every 30th / 45th frame: flagged, safe command for that step, no raise."""
+    from tail_control.closed_loop import Sensing
+    from tail_control.estimation.frames import UsrtSensorFrame
+    from tail_control.estimation.usrt import UsrtEstimator
+    from tail_control.estimation.usrt_sensors import sensor_frame as frame_of
+
+    geometry = sensor_geometry(SENSORS, MODEL.beta_lim)
+
+    def measure(t, k, q, qd):
+        f = frame_of(MODEL, geometry, SENSORS, q, qd, t, k)
+        d = f.distances.copy()
+        if k % 30 == 29:
+            d[3] = np.nan
+        if k % 45 == 44:
+            d[8] = 1.0  # a 1 m sensor reading
+        return UsrtSensorFrame(f.stamp, f.sequence, d, f.gyros)
+
+    ref = usrt_yaw_bending(np.radians(15.0), 0.0, 0.5)
+    c = UsrtController(MODEL, CONTROL)
+    plant = _settled(MODEL, ref(0.0).position, c)
+    log = run_closed_loop(plant, c, ref, Sensing(measure, UsrtEstimator(geometry, SENSORS.stale_timeout).update),
+                          0.7, DT)
+    k = np.arange(len(log.t))
+    bad = (k % 30 == 29) | (k % 45 == 44)
+    assert np.all(log.status[bad] == STATUS_ESTIMATE_INVALID) and np.all(log.status[~bad] == STATUS_OK)
+    assert log.u.min() >= T_MIN - 1e-9
+    assert np.abs(_z(log)[-1] - log.ref[-1]).max() < np.radians(1.0)
+
+
+def test_fallback_repeats_last_ok_command_then_relaxes():
+    c = UsrtController(MODEL, CONTROL)
+    q = np.radians(np.r_[np.full(6, 5.0), np.full(6, -4.0)])
+    ok = c.step(_estimate(q, np.zeros(12)), hold(MU @ q + 0.05)(0.0))
+    assert ok.status == STATUS_OK
+    bad = StateEstimate(0.0, q, np.zeros(12), OK12, OK12, EstimateFlag.NAN)
+    n_hold = int(CONTROL.command_hold / CONTROL.control_period + 1e-9)
+    outs = [c.step(bad, hold(MU @ q)(0.0)) for _ in range(n_hold + 2)]
+    assert all(o.status == STATUS_ESTIMATE_INVALID and o.active_cable_set == NO_CABLE_SET for o in outs)
+    for o in outs[:n_hold]:
+        np.testing.assert_array_equal(o.u, ok.u)
+    for o in outs[n_hold:]:
+        np.testing.assert_array_equal(o.u, T_MIN)

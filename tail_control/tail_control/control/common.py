@@ -35,3 +35,25 @@ class ControlOutput:
     status: int
     active_cable_set: int
     tracking_error: np.ndarray
+
+
+class CommandHold:
+    """Rides through short fallbacks: repeats the last OK command for up to ``max_steps`` consecutive
+    non-OK steps (a dropped or corrupt frame mid-motion), after which the caller's safe command applies."""
+
+    def __init__(self, max_steps: int):
+        self.max_steps = max_steps
+        self.u = None
+        self.count = 0
+
+    def ok(self, u: np.ndarray) -> None:
+        """Record an OK command."""
+        self.u = u
+        self.count = 0
+
+    def fallback(self):
+        """The command to repeat for this non-OK step, or None once the hold has run out."""
+        self.count += 1
+        if self.u is None or self.count > self.max_steps:
+            return None
+        return self.u.copy()

@@ -5,8 +5,10 @@
 with M, C q_dot, g and T from the R3RT model (Eq. 6.4).  With a matching
 model the error obeys q~_dd + K1 q~_dot + K0 q~ = 0 (Eq. 7.35).
 
-Safe command (status not OK): gravity hold u = T^-1 g(q) at the (held)
-estimate, no feedback; zeros if even that is not finite.
+Fallback (status not OK): the last OK command is repeated for up to
+``command_hold`` (a dropped or corrupt frame mid-motion), then the safe command:
+gravity hold u = T^-1 g(q) at the (held) estimate, no feedback; zeros if even
+that is not finite.
 """
 from __future__ import annotations
 
@@ -19,7 +21,7 @@ from tail_dynamics.r3rt import dynamics_terms, gravity_vector, transmission_matr
 from ..config import R3rtControlParameters
 from ..estimation.estimate import StateEstimate
 from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_SINGULAR, STATUS_OK,
-                     ControlOutput, Reference)
+                     CommandHold, ControlOutput, Reference)
 
 
 @njit(cache=True)
@@ -55,8 +57,12 @@ class R3rtController:
         self.K1 = np.asarray(params.K1, dtype=float)
         # T of Eq. 6.32 is diag(1, 6 r_cbl, 6 r_cbl), independent of q: invert it once.
         self.T_inv = np.linalg.inv(transmission_matrix(model))
+        self.hold = CommandHold(int(params.command_hold / params.control_period + 1e-9))
 
     def _safe(self, q, status, error) -> ControlOutput:
+        held = self.hold.fallback()
+        if held is not None:
+            return ControlOutput(held, status, NO_CABLE_SET, error)
         try:
             u = gravity_hold(self.model, q)
         except (np.linalg.LinAlgError, ValueError):
@@ -77,4 +83,5 @@ class R3rtController:
             return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
         if not math.isfinite(u.sum()):
             return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
+        self.hold.ok(u)
         return ControlOutput(u, STATUS_OK, NO_CABLE_SET, error)

@@ -8,7 +8,9 @@
 M, C q_dot, d, k, g, T come from the controller's USRT model (the estimate
 of the plant).  Safe command (any status other than OK): all six cables at
 T_min -- the tail relaxes onto its springs, which were set to hold it about
-straight (section 5.2.4), and no cable goes slack.
+straight (section 5.2.4), and no cable goes slack.  Before that, the last OK
+command is repeated for up to ``command_hold`` (a dropped or corrupt frame
+mid-motion must not drop every cable to T_min).
 """
 from __future__ import annotations
 
@@ -20,7 +22,7 @@ from ..config import UsrtControlParameters
 from ..estimation.estimate import StateEstimate
 from .cable_sets import actuating_solutions, choose_cable_set, tensioning
 from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_INFEASIBLE,
-                     STATUS_FALLBACK_SINGULAR, STATUS_OK, ControlOutput, Reference)
+                     STATUS_FALLBACK_SINGULAR, STATUS_OK, CommandHold, ControlOutput, Reference)
 
 MU = reduced_state_matrix()
 
@@ -81,6 +83,7 @@ class UsrtController:
         self.t_max = float(params.T_max)
         self.set_hysteresis = float(params.set_hysteresis)
         self.active_set = -1  # index of the last set used, -1 for none
+        self.hold = CommandHold(int(params.command_hold / params.control_period + 1e-9))
 
     def step(self, estimate: StateEstimate, ref: Reference) -> ControlOutput:
         """One control step on a z-space reference; never raises on a bad estimate or a singular matrix."""
@@ -99,5 +102,12 @@ class UsrtController:
                     np.asarray(ref.position, float), np.asarray(ref.velocity, float),
                     np.asarray(ref.acceleration, float), self.t_min, self.t_max, self.active_set,
                     self.set_hysteresis)
-        self.active_set = index
-        return ControlOutput(u, int(status), NO_CABLE_SET if index < 0 else int(index), error)
+        if status == STATUS_OK:
+            self.active_set = int(index)
+            self.hold.ok(u)
+            return ControlOutput(u, STATUS_OK, int(index), error)
+        held = self.hold.fallback()
+        if held is None:
+            self.active_set = -1
+            held = u  # all cables at T_min
+        return ControlOutput(held, int(status), NO_CABLE_SET, error)
