@@ -99,6 +99,11 @@ def test_bad_readings_are_flagged_and_held_never_raised():
     assert fresh.valid
 
 
+def test_malformed_fields_are_flagged_not_raised():
+    e = R3rtEstimator(PARAMS).update(_frame([1, 2], [0.0, 0.0, 0.0], 0.0, 1))
+    assert e.flags & EstimateFlag.NAN and not e.q_valid.any() and e.qd_valid.all()
+
+
 def test_sensor_file_errors_name_the_key(tmp_path: Path):
     text = (Path(__file__).resolve().parents[2] / "ros_ws/config/sensors.yaml").read_text()
     bad = tmp_path / "sensors.yaml"

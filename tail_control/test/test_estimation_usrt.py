@@ -189,3 +189,11 @@ def test_bad_readings_flagged_held_and_never_raised():
     garbage = est.update(UsrtSensorFrame(0.02, 3, np.full(12, -1.0), np.full((7, 3), np.inf)))
     assert not garbage.q_valid.any() and not garbage.qd_valid.any()
     np.testing.assert_array_equal(garbage.q, e.q)
+
+
+def test_malformed_frame_fields_are_flagged_not_raised():
+    est = UsrtEstimator(GEOM, PARAMS.stale_timeout)
+    e = est.update(UsrtSensorFrame(0.0, 1, np.zeros(11), np.zeros((7, 3))))
+    assert e.flags & EstimateFlag.NAN and not e.q_valid.any() and e.qd_valid.all()
+    e = est.update(UsrtSensorFrame(0.01, 2, np.full(12, L), "garbage"))
+    assert e.flags & EstimateFlag.NAN and e.q_valid.all() and not e.qd_valid.any()

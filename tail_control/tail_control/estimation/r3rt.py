@@ -105,6 +105,14 @@ def decode_frame(counts, volts, zero, n_counts, belt_ratio, speed_ratios, volt_t
     return q, qd, q_ok, qd_ok, any_nan, out_of_range, roll
 
 
+def _three(values) -> np.ndarray:
+    """A 3-vector of floats, or NaNs when the field is malformed (flagged NAN downstream)."""
+    try:
+        return np.ascontiguousarray(values, dtype=float).reshape(3)
+    except (TypeError, ValueError):
+        return np.full(3, np.nan)
+
+
 class R3rtEstimator:
     """q = (phi, beta_1, beta_2) and q_dot from R3RT encoder frames; never raises on bad data."""
 
@@ -123,8 +131,7 @@ class R3rtEstimator:
         if self._clock.is_stale(frame.stamp, frame.sequence, now):
             return self._hold.stale(frame.stamp)
         q, qd, q_ok, qd_ok, any_nan, out_of_range, roll = decode_frame(
-            np.asarray(frame.encoder_counts, dtype=float), np.asarray(frame.speed_voltages, dtype=float),
-            *self._args, self._roll_encoder)
+            _three(frame.encoder_counts), _three(frame.speed_voltages), *self._args, self._roll_encoder)
         if q_ok[0]:
             self._roll_encoder = roll
         flags = (int(EstimateFlag.NAN) if any_nan else 0) | (int(EstimateFlag.OUT_OF_RANGE) if out_of_range else 0)

@@ -20,6 +20,14 @@ from . import usrt_sensors as us
 from .estimate import EstimateFlag, FrameClock, LastGoodHold, StateEstimate
 from .frames import UsrtSensorFrame
 
+def _as_shape(values, shape) -> np.ndarray:
+    """Float array of the given shape, or all-NaN when the field is malformed (flagged NAN downstream)."""
+    try:
+        return np.ascontiguousarray(values, dtype=float).reshape(shape)
+    except (TypeError, ValueError):
+        return np.full(shape, np.nan)
+
+
 ANGLE_METHODS = {"exact": us.EXACT, "analytic": us.ANALYTIC, "linear": us.LINEAR}
 RATE_METHODS = {"full": False, "simplified": True}
 
@@ -45,8 +53,8 @@ class UsrtEstimator:
         """Estimate from one frame; ``now`` [s] enables the age check."""
         if self._clock.is_stale(frame.stamp, frame.sequence, now):
             return self._hold.stale(frame.stamp)
-        distances = np.ascontiguousarray(frame.distances, dtype=float).reshape(12)
-        gyros = np.ascontiguousarray(frame.gyros, dtype=float).reshape(us.N_JOINTS + 1, 3)
+        distances = _as_shape(frame.distances, (12,))
+        gyros = _as_shape(frame.gyros, (us.N_JOINTS + 1, 3))
         q, qd, angle_ok, rate_ok, any_nan, unreachable = us.estimate_joints(
             *self._args, distances, gyros, self._hold.q)
         flags = (int(EstimateFlag.NAN) if any_nan else 0) | (int(EstimateFlag.OUT_OF_RANGE) if unreachable else 0)
