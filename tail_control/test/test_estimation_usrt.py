@@ -15,6 +15,11 @@ GEOM = us.sensor_geometry(PARAMS, BETA_LIM)
 R, L = GEOM.radius, GEOM.length
 
 
+def _rot_z(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
 def _usrt():
     return load_usrt(), link_kinematics
 
@@ -61,7 +66,7 @@ def test_zero_angle_length_and_closed_forms_7_10_7_11():
     # ... and the analytic inverse recovers the z-axis of that rotation (Eq. 7.12).
     phi, theta = us.angles_analytic(R, L, d[0], d[1], 1.0)
     z_joint = us.relative_rotation(float(phi), float(theta)) @ np.array([0, 0, 1.0])
-    np.testing.assert_allclose(z_joint, us.rot_z(-np.pi / 4) @ rot_s @ np.array([0, 0, 1.0]), atol=1e-13)
+    np.testing.assert_allclose(z_joint, _rot_z(-np.pi / 4) @ rot_s @ np.array([0, 0, 1.0]), atol=1e-13)
 
 
 @pytest.mark.parametrize("side", [1.0, -1.0])

@@ -39,12 +39,6 @@ EXACT, ANALYTIC, LINEAR = 0, 1, 2
 NEWTON_STEPS = 3
 
 
-def rot_z(a):
-    """R_Z(a) (a scalar angle)."""
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def joint_side(j):
     """s_j = (-1)^j: sensors alternate above/below the universal joint (Eqs. 7.6-7.7)."""
     return np.where(np.asarray(j) % 2 == 0, 1.0, -1.0)
@@ -62,7 +56,7 @@ class UsrtSensorGeometry:
     radius r_sn, length L_sn [m]; beta_lim [rad] the joint workspace (Table 6.2);
     margin [rad] the bend beyond beta_lim still accepted as a real reading;
     k_phi, k_theta [m/rad] the fitted coefficients K_phi, K_theta for a joint with
-    s_j = +1 (for s_j = -1 they change sign, see :func:`linear_coefficients`).
+    s_j = +1 (for s_j = -1 both change sign).
     """
 
     radius: float
@@ -275,12 +269,6 @@ def angles_analytic(radius, length, d1, d2, side):
 def angles_exact(radius, length, d1, d2, side):
     """(phi_j, theta_j) solving Eqs. 7.1-7.4 exactly: the analytic inverse refined by Newton steps."""
     return _invert(EXACT, radius, length, 1.0, 1.0, d1, d2, side)
-
-
-def linear_coefficients(geometry: UsrtSensorGeometry, side):
-    """(K_phi, K_theta) of Eq. 7.17 for joints of the given side s_j (the fit is for s_j = +1; odd)."""
-    side = np.asarray(side, dtype=float)
-    return side * geometry.k_phi, side * geometry.k_theta
 
 
 def angles_linear(geometry: UsrtSensorGeometry, d1, d2, side):
