@@ -47,6 +47,19 @@ def test_mass_matrix_symmetric_positive_definite_and_equal_to_jacobian_sum(kind)
 
 
 @pytest.mark.parametrize("kind", ["cable", "rod"])
+def test_bias_forces_match_the_lagrangian_velocity_terms(kind):
+    """h = M_dot q_dot - d(1/2 q_dot^T M q_dot)/dq, by finite differences of M alone."""
+    model = MODELS[kind]
+    q, qd = _q(model, 4.0, 8), _q(model, 2.0, 9)
+    eps = 1e-6
+    M_dot = (dyn.mass_matrix(model, q + eps * qd) - dyn.mass_matrix(model, q - eps * qd)) / (2 * eps)
+    dT = _grad(lambda x: 0.5 * qd @ dyn.mass_matrix(model, x) @ qd, q)
+    ref = M_dot @ qd - dT
+    np.testing.assert_allclose(dyn.bias_forces(model, q, qd), ref, rtol=1e-6,
+                               atol=1e-7 * np.abs(ref).max())
+
+
+@pytest.mark.parametrize("kind", ["cable", "rod"])
 def test_elastic_generalized_forces_are_the_virtual_power_of_the_moment_pairs(kind):
     """Eq. 4.4 applied to the bending/torsion moment pairs of Eqs. 4.35-4.41."""
     model = MODELS[kind].with_(c_bnd=0.0, c_tor=0.0)

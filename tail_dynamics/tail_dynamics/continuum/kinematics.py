@@ -309,9 +309,3 @@ def disk_positions(model, q):
     """Disk centre positions p_1..p_8 in the base frame, shape (8, 3) (Eq. 4.14)."""
     return disk_frames(model, q)[1][1:]
 
-
-def curvature_polar(model, q):
-    """k_i, phi_i, theta_i of Eq. 4.6 per subsegment (phi_i = 0 where k_i = 0)."""
-    qs = np.asarray(q, dtype=float).reshape(-1, model.dofs)
-    k = np.hypot(qs[:, 0], qs[:, 1])
-    return k, np.arctan2(qs[:, 1], qs[:, 0]), k * model.L0
