@@ -237,12 +237,12 @@ def convergence_case(out, name, model, u, element, max_iter=10):
     save_figure(fig, out / f"{name}.png")
     worst = pct.max(axis=1)
     return {"inputs_N": list(map(float, u)), "quantity": unit,
-            "convergence": {f"iteration_{k + 1}": {f"{label}_{j + 1}": float(values[k, j])
+            "convergence": {f"iteration_{k + 1:02d}": {f"{label}_{j + 1}": float(values[k, j])
                                                    for j in range(values.shape[1])}
                             for k in range(max_iter)},
-            "max_percent_difference_from_final": {f"iteration_{k + 1}": float(worst[k])
+            "max_percent_difference_from_final": {f"iteration_{k + 1:02d}": float(worst[k])
                                                   for k in range(max_iter)},
-            "argmax_percent_difference": {f"iteration_{k + 1}": f"{label}_{int(np.argmax(pct[k])) + 1}"
+            "argmax_percent_difference": {f"iteration_{k + 1:02d}": f"{label}_{int(np.argmax(pct[k])) + 1}"
                                           for k in range(max_iter)},
             "iterations_below_1_percent": int(np.argmax(worst < 1.0) + 1) if np.any(worst < 1.0) else None}
 
