@@ -1,11 +1,13 @@
-"""Small dense Cholesky factor/solve for the numba kernels (no LAPACK call overhead)."""
+"""Small dense Cholesky factor/solve for the numba kernels (no LAPACK call overhead).
+
+fastmath lets the inner products vectorize; these loops hold no NaN/inf logic."""
 from __future__ import annotations
 
 import numpy as np
 from ._jit import jit
 
 
-@jit
+@jit(fastmath=True)
 def cholesky(M):
     """Lower factor L of a symmetric positive definite M = L L^T."""
     n = M.shape[0]
@@ -24,7 +26,7 @@ def cholesky(M):
     return L
 
 
-@jit
+@jit(fastmath=True)
 def cho_solve(L, b):
     """x with L L^T x = b."""
     n = L.shape[0]
