@@ -92,7 +92,8 @@ def test_rod_least_squares_reproduces_the_uniform_arc_by_hand():
         th = beta * model.L0
         b = T * np.sin(2 * th) / (np.cos(th) ** 2 + 0.5)
         _, _, contacts, T_end, _ = _rod_solution(model, q, [T, 0, 0, 0, 0, 0], np.nan)
-        np.testing.assert_allclose(contacts[0, :3], [b * np.cos(th), b, b * np.cos(th)], rtol=1e-6)
+        # rho^2 bias and rounding in the null direction: ~1e-6 at rho = 1e-5
+        np.testing.assert_allclose(contacts[0, :3], [b * np.cos(th), b, b * np.cos(th)], rtol=5e-6)
         assert np.all(contacts[0, 3:] == 0.0) and np.all(contacts[1:] == 0.0)
         assert T_end[0] == T
 
