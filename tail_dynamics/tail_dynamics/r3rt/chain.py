@@ -1,132 +1,205 @@
-"""Vectorized hot path shared by the dynamics and the base loading.
+"""Compiled hot path shared by the dynamics and the base loading (numba, cache=True).
 
 Every bending joint axis is R_Z(phi) y (Eq. 6.7), so in link 0's frame the
 chain is planar: link i is turned by the cumulative bend alpha_i = D_i . beta
 (R_i = R_Z(phi) R_Y(alpha_i), Eq. 6.6, with D_i the number of segment-1 and
-segment-2 joints at or before link i) and its COM is (Eqs. 6.8-6.9)
+segment-2 joints at or before link i), and its COM p_i = (x_i, 0, z_i) is its
+proximal joint plus R_Y(alpha_i) times a constant lever (Eqs. 6.8-6.9; link 0:
+p_0,JC from joint 0, links 1..12: L_JC z from their joint; the next joint is
+p_01,jnt resp. L_JJ z further).  A rotated lever r = R_Y(alpha) l has
+dr/dalpha = (r_z, -r_x) and d^2 r/dalpha^2 = -r, so one pass down the chain
+gives every link's COM, its bending velocity, its bias acceleration (at
+beta_dd = 0) and its beta Jacobian (:func:`link_states`).  From these the
+kernels sum the equations of motion (:func:`dynamics_terms_kernel`, Eqs. 6.22,
+6.23, 6.26) and the base wrench (:func:`base_wrench_kernel`, Eqs. 6.33-6.35);
+the link inertia in link 0's frame is R_Y(alpha) diag(I) R_Y(alpha)^T (Eq. 6.16).
 
-    x_i = x_base,i + sum_k W_ik sin(alpha_k),  z_i = z_base,i + sum_k W_ik cos(alpha_k),
+All kernels live in this one module: numba's cache is keyed on the source file
+of the compiled function, so a kernel calling a kernel of another module would
+keep a stale copy of it after that module changes.  The kernels read only
+their arguments (no module-level constants).
 
-W_ik = L_JJ for 0 < k < i, L_JC for k = i (link 0: the constant p_0,JC).  The
-time and beta derivatives keep the weights W, so the rows
-
-    K = [1, z, x_d, z_dd,bias, dx/dbeta_1, dx/dbeta_2, x, z_d, x_dd,bias, dz/dbeta_1, dz/dbeta_2]
-
-over the 13 links come from one (10,13)x(13,13) product of W with
-[sin, cos](alpha) x [1, alpha_d, alpha_d^2, D_1, D_2] (x_d, ..._bias: from
-bending, at beta_dd = 0).  Every mass-weighted sum the equations of motion and
-the base wrench need (M, C q_d, g of Eqs. 6.22-6.26 and the link force and
-moment sums of Eqs. 6.33-6.34) is an entry of the mass-weighted Gram matrix
-S = K diag(m) K^T, one more product.  The rotational terms need only
-sum_i dI_i s_i c_i [1, D_i] and sum_i dI_i s_i^2 [1, D_i] with dI = I_xx - I_zz
-(the link inertia in link 0's frame is R_Y(alpha) diag(I) R_Y(alpha)^T, Eq. 6.16).
-The remaining algebra is on a handful of Python floats.
+Why compiled: the numpy formulation (two Gram-matrix products over the 13
+links plus ~20 small-array calls) took 25-45 us per call, almost all numpy
+call overhead; the kernels do ~13 x 60 flops and cost ~3 us from Python.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
+from numba import njit
 
 if TYPE_CHECKING:
     from .params import R3rtModel
 
-# Row indices of K (and of the Gram matrix S).
-ONE, Z, XD, ZDD, JX1, JX2, X, ZD, XDD, JZ1, JZ2 = range(11)
 
+class ChainConstants(NamedTuple):
+    """Plain arrays of the kernels, built once per model by :func:`chain_constants`.
 
-@dataclass(frozen=True, eq=False)
-class ChainConstants:
-    """Configuration-independent arrays of :func:`chain_sums`, built once per model.
-
-    Rows of W [c, c a_d, c a_d^2, c D_1, c D_2, s, s a_d, s a_d^2, s D_1, s D_2] are
-    [z, x_d, -z_dd, dx/db_1, dx/db_2, x, -z_d, -x_dd, -dz/db_1, -dz/db_2] less the base
-    offsets: ``row_signs`` and ``row_base`` fix that, and ``weights_T`` = (W diag(sqrt m))^T
-    scales link i by sqrt(m_i) so that K K^T is mass weighted.
+    links: (13, 10), row i = [m, I_xx, I_yy, I_zz, D_1, D_2, l_x, l_z, o_x, o_z] of link i:
+    mass, principal inertia, bend map (alpha_i = D_i . beta), COM lever l from the
+    link's proximal joint and offset o to the next joint, both in the link's frame
+    (x, z; the y components are zero).
+    tail: (11,) = [g, p_T0,jnt (3), m_RH, p_RH,COM (3), diag T (3)] (Eqs. 6.25, 6.32, 6.35).
     """
 
-    D_rows: np.ndarray               # (2,13) D^T
-    weights_T: np.ndarray            # (13,13)
-    row_signs: np.ndarray            # (10,1)
-    row_base: np.ndarray             # (10,13)
-    sqrt_masses: np.ndarray          # (13,)
-    sin_cos_phase: np.ndarray        # (2,1): sin(alpha + [0, pi/2]) = [sin, cos]
-    ones: np.ndarray                 # (13,)
-    inertia_xx_minus_zz: np.ndarray  # (13,) dI
-    ones_and_D: np.ndarray           # (13,3) [1, D_1, D_2]
-    bend_rotor_inertia: tuple        # sum_i I_yy,i D_i D_i^T (2x2)
-    iyy_D: tuple                     # sum_i I_yy,i D_i
-    gyro_D: tuple                    # sum_i (I_zz - I_xx - I_yy)_i D_i
-    izz_sum: float                   # sum_i I_zz,i
+    links: np.ndarray
+    tail: np.ndarray
 
 
 def chain_constants(model: R3rtModel) -> ChainConstants:
-    """The fast-path constants of ``model`` (see :class:`ChainConstants` and the module doc)."""
+    """The kernel constants of ``model`` (see :class:`ChainConstants`)."""
     n = model.masses.shape[0]
-    D = model.dalpha_dbeta
-    W = np.tril(np.full((n, n), float(model.L_JJ)), -1)      # W_ik = L_JJ (0 < k < i), L_JC (k = i)
-    np.fill_diagonal(W, model.L_JC)
-    W[0, :] = 0.0
-    W[:, 0] = 0.0
-    sqrt_m = np.sqrt(model.masses)
-    base = np.zeros((10, n))
-    base[0], base[5] = model.p_01_jnt[2], model.p_01_jnt[0]   # z, x of joint 1 (links 1..12)
-    base[0, 0], base[5, 0] = model.p_0_JC[2], model.p_0_JC[0]  # link 0 COM
-    Ixx, Iyy, Izz = model.inertias.T
-    arrays = dict(
-        D_rows=np.ascontiguousarray(D.T), weights_T=np.ascontiguousarray((W * sqrt_m[:, None]).T),
-        row_signs=np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0])[:, None],
-        row_base=base * sqrt_m, sqrt_masses=sqrt_m, sin_cos_phase=np.array([[0.0], [np.pi / 2]]),
-        ones=np.ones(n), inertia_xx_minus_zz=Ixx - Izz, ones_and_D=np.column_stack([np.ones(n), D]))
-    for arr in arrays.values():
+    links = np.zeros((n, 10))
+    links[:, 0] = model.masses
+    links[:, 1:4] = model.inertias
+    links[:, 4:6] = model.dalpha_dbeta
+    links[0, 6:8] = model.p_0_JC[[0, 2]]
+    links[0, 8:10] = model.p_01_jnt[[0, 2]]
+    links[1:, 7] = model.L_JC
+    links[1:, 9] = model.L_JJ
+    bend = 6.0 * float(model.r_cbl)     # Eq. 6.32: six joints per segment, moment arm r_cbl
+    tail = np.array([model.gravity, *model.p_T0_jnt, model.m_RH, *model.p_RH_COM, 1.0, bend, bend])
+    for arr in (links, tail):
         arr.setflags(write=False)
-    return ChainConstants(**arrays,
-                          bend_rotor_inertia=tuple(map(tuple, ((D.T * Iyy) @ D).tolist())),
-                          iyy_D=tuple((Iyy @ D).tolist()), gyro_D=tuple(((Izz - Ixx - Iyy) @ D).tolist()),
-                          izz_sum=float(Izz.sum()))
+    return ChainConstants(links, tail)
 
 
-class ChainSums(NamedTuple):
-    """Mass-weighted sums over links 0..12 at (q, q_d); see module doc.
+@njit(cache=True, error_model="numpy")
+def link_states(links, q, qd):
+    """Per link i (rows), in link 0's frame, from one pass down the chain (Eqs. 6.5-6.9, 6.17):
 
-    S: 11x11 nested list, S[a][b] = sum_i m_i K_a,i K_b,i (rows named by the constants above).
-    ss, sc: sum_i dI_i s_i^2 [1, D_i1, D_i2] and sum_i dI_i s_i c_i [1, D_i1, D_i2].
+    [x, z, x_d, z_d, x_dd, z_dd, dx/db_1, dx/db_2, dz/db_1, dz/db_2, sin a, cos a, a_d]
+    with a = alpha_i, velocities from bending only and accelerations at beta_dd = 0.
     """
+    b1, b2, db1, db2 = q[1], q[2], qd[1], qd[2]
+    out = np.empty((links.shape[0], 13))
+    # proximal joint of the current link: position, velocity, bias acceleration, Jacobian
+    px = pz = vx = vz = ax = az = jx1 = jx2 = jz1 = jz2 = 0.0
+    for i in range(links.shape[0]):
+        _, _, _, _, d1, d2, lx0, lz0, ox0, oz0 = links[i]
+        alpha, ad = d1 * b1 + d2 * b2, d1 * db1 + d2 * db2
+        s, c = math.sin(alpha), math.cos(alpha)
+        ad2 = ad * ad
+        lx, lz = c * lx0 + s * lz0, c * lz0 - s * lx0          # R_Y(alpha) l
+        o = out[i]
+        o[0], o[1] = px + lx, pz + lz
+        o[2], o[3] = vx + ad * lz, vz - ad * lx
+        o[4], o[5] = ax - ad2 * lx, az - ad2 * lz
+        o[6], o[7] = jx1 + d1 * lz, jx2 + d2 * lz
+        o[8], o[9] = jz1 - d1 * lx, jz2 - d2 * lx
+        o[10], o[11], o[12] = s, c, ad
+        ox, oz = c * ox0 + s * oz0, c * oz0 - s * ox0          # R_Y(alpha) o: to the next joint
+        px, pz = px + ox, pz + oz
+        vx, vz = vx + ad * oz, vz - ad * ox
+        ax, az = ax - ad2 * ox, az - ad2 * oz
+        jx1, jx2 = jx1 + d1 * oz, jx2 + d2 * oz
+        jz1, jz2 = jz1 - d1 * ox, jz2 - d2 * ox
+    return out
 
-    S: list
-    ss: list
-    sc: list
-    cphi: float
-    sphi: float
-    dphi: float
-    db1: float
-    db2: float
+
+@njit(cache=True, error_model="numpy")
+def _terms(links, gravity, K, q, qd, out):
+    """out[0:3] = M, out[3] = C q_d, out[4] = g (Eqs. 6.22, 6.23, 6.26) from the link states K (see dynamics.py)."""
+    dphi = qd[0]
+    w2 = dphi * dphi
+    mpp = m11 = m12 = m22 = c0 = c1 = c2 = mx = mjx1 = mjx2 = 0.0
+    for i in range(links.shape[0]):
+        m, ixx, iyy, izz, d1, d2, _, _, _, _ = links[i]
+        x, _, xd, _, xdd, zdd, jx1, jx2, jz1, jz2, s, c, ad = K[i]
+        dI = ixx - izz
+        dsc = dI * s * c
+        mpp += m * x * x + izz + dI * s * s
+        m11 += m * (jx1 * jx1 + jz1 * jz1) + iyy * d1 * d1
+        m12 += m * (jx1 * jx2 + jz1 * jz2) + iyy * d1 * d2
+        m22 += m * (jx2 * jx2 + jz2 * jz2) + iyy * d2 * d2
+        # roll row: d(M_phiphi)/dt dphi / 2; bending rows: J^T m (bias acceleration with the
+        # roll centripetal -x dphi^2) plus the gyroscopic moment of the spinning link
+        c0 += m * x * xd + dsc * ad
+        bx = xdd - w2 * x
+        c1 += m * (jx1 * bx + jz1 * zdd) - w2 * dsc * d1
+        c2 += m * (jx2 * bx + jz2 * zdd) - w2 * dsc * d2
+        mx += m * x
+        mjx1 += m * jx1
+        mjx2 += m * jx2
+    out[0, 0], out[0, 1], out[0, 2] = mpp, 0.0, 0.0
+    out[1, 0], out[1, 1], out[1, 2] = 0.0, m11, m12
+    out[2, 0], out[2, 1], out[2, 2] = 0.0, m12, m22
+    out[3, 0], out[3, 1], out[3, 2] = 2.0 * dphi * c0, c1, c2
+    gc = gravity * math.cos(q[0])
+    out[4, 0], out[4, 1], out[4, 2] = -gravity * math.sin(q[0]) * mx, gc * mjx1, gc * mjx2
 
 
-def as_floats(v) -> tuple:
-    """Three Python floats from a 3-vector (list, tuple or array), cheap on the hot path."""
-    try:
-        return tuple(v.tolist())
-    except AttributeError:
-        return tuple(map(float, v))
+@njit(cache=True, error_model="numpy")
+def _wrench(links, tail, K, q, qd, qdd, F, Mt):
+    """F[:] = F_T, Mt[:] = M_T (Eqs. 6.33-6.35) from the link states K and q_dd (see loading.py)."""
+    grav, px, py, pz, m_rh, hx, hy, hz = tail[0], tail[1], tail[2], tail[3], tail[4], tail[5], tail[6], tail[7]
+    dphi, ddphi, ddb1, ddb2 = qd[0], qdd[0], qdd[1], qdd[2]
+    w2 = dphi * dphi
+    cphi, sphi = math.cos(q[0]), math.sin(q[0])
+    gx, gy = grav * cphi, -grav * sphi          # g x_T in link 0's frame (Eq. 6.25)
+    fx = fy = fz = nx = ny = nz = 0.0
+    for i in range(links.shape[0]):
+        m, ixx, iyy, izz, d1, d2, _, _, _, _ = links[i]
+        x, z, xd, _, xdd, zdd, jx1, jx2, jz1, jz2, s, c, ad = K[i]
+        # f_i = F_i,inr - F_i,grv = m_i (a_i + g x_T), with the COM acceleration cylindrical
+        # about the roll axis (Eq. 6.17): radial, tangential, axial.
+        ex = m * (xdd + jx1 * ddb1 + jx2 * ddb2 - w2 * x + gx)
+        ey = m * (2.0 * dphi * xd + x * ddphi + gy)
+        ez = m * (zdd + jz1 * ddb1 + jz2 * ddb2)
+        # M_i,inr = I w_d + w x I w (Eq. 6.15), w = (0, a_d, dphi), w_d = (-a_d dphi, a_dd, ddphi),
+        # I = [[A, 0, B], [0, Iyy, 0], [B, 0, C]] (Eq. 6.16), B = -dI s c, C = Izz + dI s^2.
+        dI = ixx - izz
+        B = -dI * s * c
+        C = izz + dI * s * s
+        fx += ex
+        fy += ey
+        fz += ez
+        # plus p_i x f_i about joint 0, p_i = (x, 0, z)
+        nx += dphi * ad * (izz - ixx - iyy + 2.0 * dI * s * s) + B * ddphi - z * ey
+        ny += iyy * (d1 * ddb1 + d2 * ddb2) + B * w2 + z * ex - x * ez
+        nz += C * ddphi - 2.0 * dphi * ad * B + x * ey
+    # Rotate to the tail frame, move the moment to its origin, add the housing (-F_RH,grv = m_RH g x_T).
+    Fx, Fy = cphi * fx - sphi * fy, sphi * fx + cphi * fy
+    w_rh = m_rh * grav
+    F[0], F[1], F[2] = Fx + w_rh, Fy, fz
+    Mt[0] = cphi * nx - sphi * ny + py * fz - pz * Fy
+    Mt[1] = sphi * nx + cphi * ny + pz * Fx - px * fz + hz * w_rh
+    Mt[2] = nz + px * Fy - py * Fx - hy * w_rh
 
 
-def chain_sums(model: R3rtModel, q, qd) -> ChainSums:
-    """The sums of the module doc for state (q, q_d): two small matrix products, no link loop."""
-    phi, b1, b2 = as_floats(q)
-    dphi, db1, db2 = as_floats(qd)
-    k = model.chain
-    D1, D2 = k.D_rows
-    alpha, da = np.dot(((b1, b2), (db1, db2)), k.D_rows)
-    sc = np.sin(alpha + k.sin_cos_phase)                     # rows sin(alpha), cos(alpha)
-    # W [c, s] x [1, a_d, a_d^2, D_1, D_2]: rows Z..JZ2 of K up to signs and base offsets.
-    V = (sc[::-1, None, :] * np.array([k.ones, da, da * da, D1, D2])).reshape(10, -1)
-    # K is stored scaled by sqrt(m_i) per link, so S = K K^T is the mass-weighted Gram matrix.
-    K = np.empty((11, alpha.shape[0]))
-    K[ONE] = k.sqrt_masses
-    K[Z:] = np.dot(V, k.weights_T) * k.row_signs + k.row_base
-    S = np.dot(K, K.T).tolist()
-    rot = np.dot(k.inertia_xx_minus_zz * sc[0] * sc, k.ones_and_D).tolist()
-    return ChainSums(S, rot[0], rot[1], math.cos(phi), math.sin(phi), dphi, db1, db2)
+@njit(cache=True, error_model="numpy")
+def dynamics_terms_kernel(links, tail, q, qd, qdd, out):
+    """out (7, 3) = [M (3 rows), C q_d, g] (Eq. 6.4) and [F_T, M_T] at q_dd (Eqs. 6.33-6.35)."""
+    K = link_states(links, q, qd)
+    _terms(links, tail[0], K, q, qd, out)
+    _wrench(links, tail, K, q, qd, qdd, out[5], out[6])
+
+
+@njit(cache=True, error_model="numpy")
+def forward_dynamics_kernel(links, tail, q, qd, u, out):
+    """out (3, 3) = [q_dd = M^-1 (T u - C q_d - g) (Eq. 6.4), F_T, M_T at q_dd (Eqs. 6.33-6.35)].
+
+    M is block diagonal (roll does not couple with bending in M): solved in closed form.
+    """
+    K = link_states(links, q, qd)
+    terms = np.empty((5, 3))
+    _terms(links, tail[0], K, q, qd, terms)
+    M = terms[0:3]
+    r = tail[8:11] * u - terms[3] - terms[4]
+    det = M[1, 1] * M[2, 2] - M[1, 2] * M[1, 2]
+    qdd = out[0]
+    qdd[0] = r[0] / M[0, 0]
+    qdd[1] = (M[2, 2] * r[1] - M[1, 2] * r[2]) / det
+    qdd[2] = (M[1, 1] * r[2] - M[1, 2] * r[1]) / det
+    _wrench(links, tail, K, q, qd, qdd, out[1], out[2])
+
+
+def state_vector(v, name: str = "q") -> np.ndarray:
+    """v as a contiguous float 3-vector for the kernels, or ValueError naming the argument."""
+    arr = np.ascontiguousarray(v, dtype=float)
+    if arr.shape != (3,):
+        raise ValueError(f"R3RT: {name} must have shape (3,), got {arr.shape}")
+    return arr

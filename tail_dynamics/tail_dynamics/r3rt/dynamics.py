@@ -3,8 +3,8 @@
 The reduced terms are the gear-coupled projections of the 13 joint equations
 (Eqs. 6.22, 6.23, 6.26 with Eq. 6.30 summing joints 1-6 and 7-12), i.e.
 M = G^T M_13 G, C q_d = G^T (C_13 G q_d), g = G^T g_13 with G the 13x3 coupling
-of Eq. 6.5.  They are read off the sums of :func:`~.chain.chain_sums`, written
-in link 0's frame, where the link Jacobians are
+of Eq. 6.5.  They are summed over the link states of :func:`~.chain.link_states`
+by the compiled kernels of :mod:`.chain`, in link 0's frame, where the link Jacobians are
 
 * roll:    J_p,i phi-column = (0, x_i, 0),  J_w,i phi-column = (0, 0, 1);
 * bending: J_p,i beta-columns = (dx_i/dbeta, 0, dz_i/dbeta),  J_w,i = (0, D_i, 0);
@@ -19,41 +19,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from .chain import JX1, JX2, JZ1, JZ2, ONE, XD, XDD, ZDD, ChainSums, X, chain_sums
+from .chain import dynamics_terms_kernel, forward_dynamics_kernel, state_vector
 from .kinematics import link_kinematics
 from .params import R3rtModel
 
-
-def _terms(model: R3rtModel, cs: ChainSums):
-    """(M, C q_d, g) from the chain sums (Eqs. 6.22, 6.23, 6.26)."""
-    S, sc, ss = cs.S, cs.sc, cs.ss
-    dphi = cs.dphi
-    w2 = dphi * dphi
-    rotor = model.chain.bend_rotor_inertia
-    (r11, r12), (_, r22) = rotor
-    SJX1, SJX2, SJZ1, SJZ2 = S[JX1], S[JX2], S[JZ1], S[JZ2]
-    m12 = SJX1[JX2] + SJZ1[JZ2] + r12
-    M = np.array([[S[X][X] + model.chain.izz_sum + ss[0], 0.0, 0.0],
-                  [0.0, SJX1[JX1] + SJZ1[JZ1] + r11, m12],
-                  [0.0, m12, SJX2[JX2] + SJZ2[JZ2] + r22]])
-    # Roll row: d(M_phiphi)/dt dphi; bending rows: J^T m (bias acceleration including
-    # the roll centripetal -x dphi^2) plus the gyroscopic sum of B_i D_i dphi^2.
-    Cqd = np.array([2.0 * dphi * (S[X][XD] + sc[1] * cs.db1 + sc[2] * cs.db2),
-                    SJX1[XDD] - w2 * SJX1[X] + SJZ1[ZDD] - w2 * sc[1],
-                    SJX2[XDD] - w2 * SJX2[X] + SJZ2[ZDD] - w2 * sc[2]])
-    gc = model.gravity * cs.cphi
-    g = np.array([-model.gravity * cs.sphi * S[ONE][X], gc * S[ONE][JX1], gc * S[ONE][JX2]])
-    return M, Cqd, g
+_ZERO = np.zeros(3)
+_ZERO.setflags(write=False)
 
 
 def dynamics_terms(model: R3rtModel, q, qd):
-    """(M(q), C(q, q_d) q_d, g(q)) of Eq. 6.4 in one vectorized pass over the 13 links."""
-    return _terms(model, chain_sums(model, q, qd))
+    """(M(q), C(q, q_d) q_d, g(q)) of Eq. 6.4 (Eqs. 6.22, 6.23, 6.26) in one compiled pass over the 13 links."""
+    k = model.chain
+    out = np.empty((7, 3))
+    dynamics_terms_kernel(k.links, k.tail, state_vector(q), state_vector(qd, "qd"), _ZERO, out)
+    return out[:3], out[3], out[4]
 
 
 def mass_matrix(model: R3rtModel, q) -> np.ndarray:
     """Inertia matrix M(q) of Eq. 6.22 (3x3, symmetric positive definite)."""
-    return dynamics_terms(model, q, (0.0, 0.0, 0.0))[0]
+    return dynamics_terms(model, q, _ZERO)[0]
 
 
 def coriolis_vector(model: R3rtModel, q, qd) -> np.ndarray:
@@ -63,7 +47,7 @@ def coriolis_vector(model: R3rtModel, q, qd) -> np.ndarray:
 
 def gravity_vector(model: R3rtModel, q) -> np.ndarray:
     """Gravitational generalized forces g(q) of Eq. 6.26 (gravity along -x_T, Eq. 6.25)."""
-    return dynamics_terms(model, q, (0.0, 0.0, 0.0))[2]
+    return dynamics_terms(model, q, _ZERO)[2]
 
 
 def transmission_matrix(model: R3rtModel, q=None) -> np.ndarray:
@@ -71,21 +55,21 @@ def transmission_matrix(model: R3rtModel, q=None) -> np.ndarray:
 
     Independent of q; the S-path routing (Eq. 6.31) cancels T_2 over segment 1.
     """
-    return np.diag([1.0, 6.0 * model.r_cbl, 6.0 * model.r_cbl])
+    return np.diag(model.chain.tail[8:11])
 
 
 def forward_dynamics(model: R3rtModel, q, qd, u) -> np.ndarray:
     """q_dd = M^-1 (T u - C q_d - g) (Eq. 6.4)."""
-    M, Cqd, g = dynamics_terms(model, q, qd)
-    tau = transmission_matrix(model) @ np.asarray(u, dtype=float)
-    return np.linalg.solve(M, tau - Cqd - g)
+    k = model.chain
+    out = np.empty((3, 3))
+    forward_dynamics_kernel(k.links, k.tail, state_vector(q), state_vector(qd, "qd"), state_vector(u, "u"), out)
+    return out[0]
 
 
 def inverse_dynamics(model: R3rtModel, q, qd, qdd) -> np.ndarray:
     """u = T^-1 (M q_dd + C q_d + g): roll torque [N m] and cable tensions [N] (Eq. 6.4)."""
     M, Cqd, g = dynamics_terms(model, q, qd)
-    tau = M @ np.asarray(qdd, dtype=float) + Cqd + g
-    return tau / np.diag(transmission_matrix(model))
+    return (M @ state_vector(qdd, "qdd") + Cqd + g) / model.chain.tail[8:11]
 
 
 def kinetic_energy(model: R3rtModel, q, qd) -> float:
