@@ -46,6 +46,10 @@ p_ext_T: [[[20.8, 0.0, -14.26], [20.8, 0.0, -16.18], [20.8, 0.0, -13.45],
 
 # --- cable actuation ---
 mu_friction: [0.0, "-"]             # belt-friction coefficient at routing holes (Table 6.2)
+# chosen: cable sliding speed through a hole over which the belt friction goes from
+# -full to +full (unit saturation sat(v / v_sat), as the text's Eq. 4.45 does with
+# d_dot_sat); small against the 0.1-0.2 m/s cable speeds of the section 6.2.5 motions
+friction_velocity: [1.0, mm/s]
 # chosen: minimum cable tension (Eq. 6.39), also the preload the spools hold in the
 # displacement-commanded plant
 T_min: [5.0, N]

@@ -47,12 +47,13 @@ class R3rtPlant:
 class UsrtPlant:
     """The USRT of Eq. 6.41 under held cable tensions, stepped by the model's ``plant_step``.
 
-    The joint damping acting on the lightest inertia direction is stiff
-    (c_dmp / lambda_min(M) ~ 6000 1/s at the extended pose), so the RK4 sub-step
-    must stay below ~0.4 ms: the default is 4 sub-steps per 1 ms control period.
+    ``plant_step`` takes the stiff loads (joint and limit damping, joint-limit
+    stiffness, belt friction) linearly implicitly, so one sub-step per 1 ms
+    control period is stable (tail_dynamics/doc/usrt.md); ``substeps`` refines
+    the integration for accuracy studies.
     """
 
-    def __init__(self, model, q0, qd0=None, substeps: int = 4):
+    def __init__(self, model, q0, qd0=None, substeps: int = 1):
         self.model = model
         self.q = np.array(q0, dtype=float)
         self.qd = np.zeros(12) if qd0 is None else np.array(qd0, dtype=float)

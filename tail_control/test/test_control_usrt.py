@@ -102,24 +102,63 @@ def test_section_6_2_5_trajectories_track_with_tensions_above_t_min(case):
     assert e[-1].max() < 0.02 * stroke
 
 
-def test_robust_to_mass_error_and_cable_friction_in_the_plant():
+def quasi_static_error_bound(plant_model, q, u):
+    """Where Eq. 7.45 leaves z at rest on a plant with heavier links and belt friction.
+
+    At rest the plant balances k + g_p = T_p u and the controller commands
+    mu T u = mu (M a_OL + k + g) with a_OL = -(1/3) mu^T K0 z~, so
+    z~ = 3 K0^-1 (mu M mu^T)^-1 mu ((T_p - T) u - (g_p - g)).  The mass part is
+    exact; friction can leave (T_p - T) u anywhere up to fully developed sliding,
+    |T_p - T| <= |T| (exp(mu W) - 1) with W the cable's accumulated contact angle
+    (stick band of a Coulomb plant).  Returns (z~ of the mass error, friction band).
+    """
+    t = usrt.dynamics_terms(MODEL, q, np.zeros(12))
+    g_p = usrt.dynamics_terms(plant_model, q, np.zeros(12)).g
+    G = 3.0 * np.linalg.inv(MU @ t.M @ MU.T) / K0[:, None]
+    z_mass = -G @ (MU @ (g_p - t.g))
+    band = np.zeros(12)
+    for k in range(6):                      # reel cable k in fast: column ratio = exp(-mu W)
+        reel_in = usrt.transmission_matrix(plant_model, q, 10.0 * t.T[:, k])[:, k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gain = np.where(t.T[:, k] != 0, t.T[:, k] / reel_in - 1.0, 0.0)
+        band += np.abs(t.T[:, k] * gain) * u[k]
+    return z_mass, np.abs(G) @ (np.abs(MU) @ band)
+
+
+FRICTION = 0.05   # belt friction of the perturbed plant (control study's USRT_FRICTION)
+
+
+@pytest.mark.parametrize("mu", [0.0, FRICTION])
+@pytest.mark.parametrize("case", ["yaw", "roll"])
+def test_robust_to_mass_error_and_cable_friction_in_the_plant(case, mu):
+    """Plant 10 % heavier, with and without belt friction: tracking converges to the derived rest state."""
     plant_model = replace(MODEL, m_0=1.1 * MODEL.m_0, m_link=1.1 * MODEL.m_link, I_link=1.1 * MODEL.I_link,
-                          mu_friction=0.05)
-    ref = usrt_yaw_bending(np.radians(15.0), 0.0, 0.5)
+                          mu_friction=mu)
+    if case == "yaw":
+        ref, t_motion = usrt_yaw_bending(np.radians(15.0), 0.0, 0.5), 0.5
+    else:
+        ref, t_motion = usrt_rolling(np.radians(15.0), 0.0, -np.pi, 0.0, 0.8), 0.8
     c = UsrtController(MODEL, CONTROL)
     plant = _settled(plant_model, ref(0.0).position, c)
-    log = run_closed_loop(plant, c, ref, true_state(12), 3.0, DT)
+    log = run_closed_loop(plant, c, ref, true_state(12), 3.0 if mu > 0 else 2.0, DT)
     assert np.all(log.status == STATUS_OK) and log.u.min() >= T_MIN - 1e-9
-    e = np.abs(_z(log) - log.ref)
-    # PD on z with unmodelled loads: bounded error that keeps shrinking after the motion ends (t = 0.5 s);
-    # belt friction in the bent segment-1 holes robs segment 2 of tension, so eta_2 recovers slowest.
-    assert e.max() < np.radians(20.0)
-    # The 10 % heavier links sag in pitch (psi): a constant offset ~ 0.1 g / (K0 M_zz), no drift.
-    psi_late = e[log.t >= 2.0, :2]
-    assert np.ptp(psi_late, axis=0).max() < np.radians(0.5) and psi_late.max() < np.radians(5.0)
-    # The yaw errors (eta) left by friction after the motion keep shrinking.
-    peak_after = e[log.t >= 0.5, 2:].max(axis=0)
-    assert np.all(e[-1, 2:] <= 0.5 * peak_after), np.degrees(e[-1])
+    z_err = _z(log) - log.ref
+    e = np.abs(z_err)
+    z_mass, band = quasi_static_error_bound(plant_model, log.q[-1], log.u[-1])
+    # converging: after the motion the error only shrinks (each coordinate, 0.5 s windows)
+    after = e[log.t >= t_motion]
+    windows = after[: len(after) // 500 * 500].reshape(-1, 500, 4).max(axis=1)
+    assert np.all(np.diff(windows, axis=0) <= 0.02 * windows[0] + 1e-4), np.degrees(windows)
+    if mu == 0.0:
+        # frictionless: the PD settles on the mass offset (measured 1.9/2.2 deg pitch, 0 yaw for the
+        # yaw bend; 1.6/4.1 deg for the roll) -- agreement limited by the residual motion (e^-15t)
+        assert np.all(band == 0.0)
+        np.testing.assert_allclose(z_err[-1], z_mass, rtol=0, atol=np.radians(0.05))
+    else:
+        # ... into the rest band of the quasi-static balance (mass offset +- fully developed friction;
+        # measured: yaw eta_2 -8.1 deg inside +-24.8, roll psi_2 19.4 deg inside 4.0 +- 28.2)
+        assert np.all(np.abs(z_err[-1] - z_mass) <= band), (np.degrees(z_err[-1]), np.degrees(z_mass),
+                                                            np.degrees(band))
 
 
 def test_estimator_in_the_loop_matches_true_state_run():

@@ -95,18 +95,76 @@ def test_transmission_is_virtual_work_dual_of_cable_displacements(i):
     np.testing.assert_allclose(cable_velocities(MODEL, q, RATES[i]), -T.T @ RATES[i], atol=1e-14)
 
 
-def test_belt_friction_attenuates_along_the_tail():
-    """mu > 0: with the cable reeled in, tension across joint j is T_k exp(-mu sum of wraps)."""
+def hole_path(model, q, k):
+    """Tail-frame points where cable k crosses disks 0..3 (k < 3) or 0..6, from link_kinematics."""
+    kin = link_kinematics(model, q)
+    hole = model.holes[k % 3]
+    centers = [kin.p_jnt[0] - model.L_DJ * kin.R[0][:, 2]]
+    centers += [kin.p_jnt[i - 1] + model.L_JD * kin.R[i][:, 2] for i in range(1, 4 if k < 3 else 7)]
+    return np.array([c + kin.R[i] @ hole for i, c in enumerate(centers)])
+
+
+def capstan_load(model, q, qd, k, tension):
+    """Generalized force of cable k by hand: capstan law along the routed polyline.
+
+    Segment i (disk i-1 to disk i, across joint i) carries T_i = T_k exp(sum over the
+    disks 1..i-1 of mu * psi * sign(v)), psi the polyline's turn at the disk, v the
+    speed of the cable through it (rate of the length beyond it, + paying out); the
+    load is -sum_i T_i d l_i / dq (virtual work of piecewise-constant tension).
+    """
+    def lengths(x):
+        return np.linalg.norm(np.diff(hole_path(model, x, k), axis=0), axis=1)
+    pts = hole_path(model, q, k)
+    u = np.diff(pts, axis=0)
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    psi = np.arccos(np.clip(np.sum(u[:-1] * u[1:], axis=1), -1, 1))        # disks 1..N-1
+    dl = np.array([(lengths(q + 1e-6 * e) - lengths(q - 1e-6 * e)) / 2e-6 for e in np.eye(12)])  # (12, N)
+    speed = np.cumsum((qd @ dl)[::-1])[::-1][1:]                             # through disks 1..N-1
+    assert np.all(np.abs(speed) > 10 * model.friction_velocity)              # fully developed sliding
+    seg = tension * np.exp(np.r_[0.0, np.cumsum(model.mu_friction * psi * np.sign(speed))])
+    return -dl @ seg, speed
+
+
+@pytest.mark.parametrize("pattern", ["reeled_in", "paid_out", "mixed"])
+def test_belt_friction_matches_capstan_hand_calculation(pattern):
+    """T u with friction = the capstan law along the cable path, for each sliding pattern."""
     fr = dataclasses.replace(MODEL, mu_friction=0.3)
-    q = np.radians(np.r_[10, 10, 10, 10, 10, 10, 5, 5, 5, 5, 5, 5])
-    T0, T1 = transmission_matrix(MODEL, q), transmission_matrix(fr, q)
-    ratio = T1[:6, 3] / T0[:6, 3]
-    assert ratio[0] == pytest.approx(1.0)
-    assert np.all(np.diff(ratio) < 0) and ratio[-1] > np.exp(-0.3 * np.pi)
-    # paying cable 4 out (delta_4 rising) reverses the sense: tension grows towards the tip
-    qd = -T0[:, 3] * 1.0         # d delta_4/dt = |T0[:,3]|^2 > 0
-    ratio_out = transmission_matrix(fr, q, qd)[:6, 3] / T0[:6, 3]
-    np.testing.assert_allclose(ratio_out, 1.0 / ratio, rtol=1e-12)
+    q = np.radians(np.r_[8, 12, 10, -6, 14, 9, 5, -4, 7, 11, 3, 6])
+    T0 = transmission_matrix(MODEL, q)
+    k = 3                                      # a segment-2 cable: five holes to slide through
+    scale = 3.0 / np.linalg.norm(T0[:, k])     # cable speeds 0.04-0.2 m/s, >> friction_velocity
+    if pattern == "reeled_in":
+        qd = scale * T0[:, k]                  # every segment shortens
+    elif pattern == "paid_out":
+        qd = -scale * T0[:, k]
+    else:                                      # segment 1 shortens, segment 2 lengthens
+        qd = scale * T0[:, k] * np.r_[4, 4, 4, -1, -1, -1, 4, 4, 4, -1, -1, -1]
+    expected, speed = capstan_load(fr, q, qd, k, 20.0)
+    if pattern == "mixed":                     # the direction differs between holes of one cable
+        assert speed.min() < 0 < speed.max()
+    got = transmission_matrix(fr, q, qd)[:, k] * 20.0
+    np.testing.assert_allclose(got, expected, rtol=0, atol=1e-7 * np.abs(expected).max())
+    # the friction is a few per cent of the load, so the check above resolves it
+    assert np.abs(got - T0[:, k] * 20.0).max() > 1e3 * 1e-7 * np.abs(expected).max()
+
+
+def test_belt_friction_is_continuous_and_vanishes_at_rest():
+    """Unit saturation sat(v / v_sat) (Eq. 4.45): no friction at rest, half the exponent at v_sat / 2."""
+    fr = dataclasses.replace(MODEL, mu_friction=0.3)
+    q = np.radians(np.r_[np.full(6, 10.0), np.full(6, 5.0)])
+    T0 = transmission_matrix(MODEL, q)
+    np.testing.assert_array_equal(transmission_matrix(fr, q), T0)
+    fast = 1.0 / np.linalg.norm(T0[:, 0])       # reels cable 1 in at ~1 m/s ... at each hole
+    v_hole2 = -np.sum(T0[2, 0] ** 2 + T0[8, 0] ** 2)   # speed through the disk before joint 3 per unit qd
+    slow = 0.5 * fr.friction_velocity / abs(v_hole2)  # qd along joint 3 only: v = v_sat / 2 there
+    qd = np.zeros(12)
+    qd[[2, 8]] = slow * T0[[2, 8], 0]
+    ratio = transmission_matrix(fr, q, qd)[2, 0] / T0[2, 0]
+    ratio_fast = transmission_matrix(fr, q, np.r_[np.zeros(2), fast * T0[2, 0], np.zeros(5),
+                                                  fast * T0[8, 0], np.zeros(3)])[2, 0] / T0[2, 0]
+    # joint 3's tension passes the disks before joints 2 and 3; only the latter sees sliding here
+    assert np.log(ratio) == pytest.approx(0.5 * np.log(ratio_fast), rel=1e-9)
+    assert ratio_fast < 1.0
 
 
 @pytest.mark.parametrize("i", range(len(STATES)))

@@ -37,8 +37,9 @@ from scipy.optimize import root
 from ._linalg import matvec
 from .dynamics import (accelerations, check_tensions, dynamics_terms, forward_dynamics_kernel,
                        solve_spd, terms_kernel)
-from .kinematics import OK, as_state, check_state, raise_for_status
-from .params import N_JOINTS, P_CC, P_CDMP, P_KC, P_TMIN, UsrtModel
+from .kinematics import OK, as_state, chain, check_state, raise_for_status
+from .loading import friction_damping
+from .params import N_JOINTS, P_BLIM, P_CC, P_CDMP, P_CLIM, P_KC, P_KLIM, P_MU, P_TMIN, UsrtModel
 
 
 @njit(cache=True)
@@ -65,15 +66,61 @@ def acceleration(P, q, qd, spool, cmd, cmd_rate):
 
 
 @njit(cache=True)
-def semi_implicit_euler(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
-    """Symplectic Euler with linearly implicit damping over dt (module doc).
+def stiff_jacobians(P, q, qd, u, spool, J):
+    """Approximate velocity (B) and position (K) Jacobians of the stiff loads, 12x12 each.
 
-    Per sub-step h: (M + h B) (qd+ - qd) = h (T u - C qd - d - k - g), q+ = q + h qd+,
-    with B the velocity Jacobian of the joint damping (Eqs. 6.53, 6.80: c_j on
-    phi_j, c_j cos^2 phi_j on theta_j) plus c_cable J_k^T J_k for every taut cable.
-    Returns status, q, qd and the tensions at the start of the step.
+    B = -d(forces)/d qd: joint damping (Eqs. 6.53, 6.80: c_j on phi_j, c_j cos^2 phi_j
+    on theta_j, exact), limit damping (Eq. 6.81, c_lim (beta - beta_lim) g g^T),
+    belt friction (:func:`friction_damping`) and, with spools, c_cable J_k^T J_k of
+    every taut cable.  K = -d(forces)/d q: the joint-limit stiffness k_lim g g^T
+    (g = d beta_j / d(phi_j, theta_j)), the one elastic load stiff enough to need it
+    (module doc).  Both are symmetric positive semi-definite.
     """
-    n = 12
+    n = 2 * N_JOINTS
+    B = np.zeros((n, n))
+    K = np.zeros((n, n))
+    for j in range(N_JOINTS):
+        t = N_JOINTS + j
+        c = P[P_CDMP + j]
+        cphi, sphi = np.cos(q[j]), np.sin(q[j])
+        cth, sth = np.cos(q[t]), np.sin(q[t])
+        B[j, j] += c
+        B[t, t] += c * cphi * cphi
+        zx, zy, zz = cth * sphi, -sth, cth * cphi          # R_Y(phi) R_X(theta) z
+        s = np.sqrt(zx * zx + zy * zy)
+        pen = np.arctan2(s, zz) - P[P_BLIM]
+        if pen > 0.0:                                      # Eq. 6.81
+            g0, g1 = zx / s, -zy * cphi / s                # d beta / d(phi, theta)
+            kl, cl = P[P_KLIM], P[P_CLIM] * pen
+            K[j, j] += kl * g0 * g0
+            K[j, t] += kl * g0 * g1
+            K[t, j] += kl * g0 * g1
+            K[t, t] += kl * g1 * g1
+            B[j, j] += cl * g0 * g0
+            B[j, t] += cl * g0 * g1
+            B[t, j] += cl * g0 * g1
+            B[t, t] += cl * g1 * g1
+    if P[P_MU] > 0.0:
+        _, Rrel, _, _, _ = chain(P, q)
+        B += friction_damping(P, Rrel, qd, u)
+    if spool:
+        for kk in range(6):
+            if u[kk] > 0.0:
+                for r in range(n):
+                    for c2 in range(n):
+                        B[r, c2] += P[P_CC] * J[kk, r] * J[kk, c2]
+    return B, K
+
+
+@njit(cache=True)
+def semi_implicit_euler(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
+    """Linearly implicit Euler in the stiff loads over dt (module doc).
+
+    Per sub-step h: (M + h B + h^2 K) (qd+ - qd) = h (T u - C qd - d - k - g - h K qd),
+    q+ = q + h qd+, with B, K from :func:`stiff_jacobians` (the other loads are
+    explicit, symplectic Euler).  Returns status, q, qd and the tensions at the
+    start of the step.
+    """
     h = dt / substeps
     u0 = np.zeros(6)
     s = cmd.copy()
@@ -87,20 +134,9 @@ def semi_implicit_euler(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
             u = cmd.copy()
         if step == 0:
             u0 = u
-        rhs = matvec(T, u) - cqd - d - k - g
-        A = M.copy()
-        for j in range(N_JOINTS):
-            c = P[P_CDMP + j]
-            cphi = np.cos(q[j])
-            A[j, j] += h * c
-            A[N_JOINTS + j, N_JOINTS + j] += h * c * cphi * cphi
-        if spool:
-            for kk in range(6):
-                if u[kk] > 0.0:
-                    hc = h * P[P_CC]
-                    for r in range(n):
-                        for c2 in range(n):
-                            A[r, c2] += hc * J[kk, r] * J[kk, c2]
+        B, K = stiff_jacobians(P, q, qd, u, spool, J)
+        rhs = matvec(T, u) - cqd - d - k - g - h * matvec(K, qd)
+        A = M + h * B + (h * h) * K
         qd = qd + h * solve_spd(A, rhs)
         q = q + h * qd
         s = s + h * cmd_rate

@@ -298,8 +298,11 @@ def gravity_vector(model: UsrtModel, q) -> np.ndarray:
 def transmission_matrix(model: UsrtModel, q, qd=None) -> np.ndarray:
     """Actuation transmission matrix T (12x6) of Eq. 6.88 with belt friction (Eqs. 6.86-6.87).
 
-    Without ``qd`` (or at rest) every cable is taken as being reeled in (Eq. 6.87 as
-    printed: tension lost towards the tip); a cable paying out gains tension instead.
+    The sliding direction at each hole comes from ``qd`` (module doc of
+    :mod:`.loading`): a cable reeled in faster than ``friction_velocity`` through a
+    hole loses tension there as Eq. 6.87 prints, one paying out gains it, slower
+    sliding scales the exponent linearly (Eq. 4.45's saturation); without ``qd``
+    (at rest) there is no friction.
     """
     return _terms(model, q, np.zeros(12) if qd is None else qd, "transmission_matrix").T
 

@@ -18,12 +18,14 @@ rate at which the bending plane turns; it is smooth at beta = 0, where
 damping of Eq. 6.81 uses the exact ``beta_dot = lambda . omega_rel``.
 
 Belt friction (Eqs. 6.86-6.87), reading: the tension across joint j is
-``T_k`` times the losses at the holes of disks 1..j-1 it has wrapped round
-(the entry at disk 0 is taken as straight); Eq. 6.87 as printed would let the
-wrap at disk j, downstream of joint j, attenuate joint j.  Called with joint
-velocities, a cable paying out (``delta_dot_k > 0``) gains tension instead of
-losing it (capstan with the sliding direction reversed); at rest every cable
-is taken as being reeled in.
+``T_k`` times the capstan factors of the holes of disks 1..j-1 it has wrapped
+round (the entry at disk 0 is taken as straight); Eq. 6.87 as printed would let
+the wrap at disk j, downstream of joint j, attenuate joint j.  The sliding
+direction is taken per hole, from the speed at which the cable runs through
+that hole (the rate of its length beyond the disk), and regularized by the
+unit saturation of the text's own cable-friction model (Eq. 4.45,
+``sat(v / v_sat)``, ``friction_velocity``): a cable being reeled in loses
+tension towards the tip, one paying out gains it, and at rest there is none.
 """
 from __future__ import annotations
 
@@ -32,7 +34,7 @@ from numba import njit
 
 from ._linalg import add, axpy, cross, dot, mv, norm, put, scl, v3
 from .params import (N_JOINTS, P_BLIM, P_CDMP, P_CLIM, P_FPRE, P_HOLE, P_KCMP, P_KEXT, P_KLIM,
-                     P_LDJ, P_LEXT, P_LJD, P_LJJ, P_MU, P_PEB, P_PET)
+                     P_LDJ, P_LEXT, P_LJD, P_LJJ, P_MU, P_PEB, P_PET, P_VSAT)
 
 
 @njit(cache=True)
@@ -102,13 +104,13 @@ def elastic_energy(P, Rrel):
 
 
 @njit(cache=True)
-def cables(P, Rrel, qd):
-    """Transmission matrix T (12x6, Eqs. 6.84-6.88), cable displacements delta (Eq. 6.59)
-    and their Jacobian J = d delta / dq (6x12).
+def cable_geometry(P, Rrel):
+    """Frictionless transmission T0 (Eq. 6.88 with mu_jk = 1 on a cable's route, 0 off it,
+    Eq. 6.86), cable displacements delta (Eq. 6.59) and the unit directions of the cable
+    segments across each joint (``units[j, h]`` for hole h, frame j-1, Eq. 6.57).
 
     Hole h carries cable h+1 across joints 1-3 and cable h+4 across joints 1-6
-    (Eq. 6.86 and the co-routing of section 5.2.2).  Without friction T = -J^T
-    (virtual work: a tension T_k does power -T_k delta_dot_k on the tail).
+    (Eq. 6.86 and the co-routing of section 5.2.2).
     """
     n = N_JOINTS
     T = np.zeros((2 * n, 6))
@@ -132,25 +134,98 @@ def cables(P, Rrel, qd):
                     T[j, k] = tp
                     T[n + j, k] = ty
                     delta[k] += length - LJJ                  # Eq. 6.59
+    return T, delta, units
+
+
+@njit(cache=True)
+def belt_friction(P, Rrel, units, T0, qd):
+    """Belt-friction factors mu_jk (Eq. 6.87, reading in the module doc) and their slopes.
+
+    Returns ``f`` (n, 6): the tension across joint j is f[j, k] T_k, and ``slope``
+    (n, 6): d log f[j', k] / d v[j, k] = slope[j, k] for every j' >= j, where v[j, k]
+    is the speed at which cable k slides distally through the hole of the disk
+    before joint j (the rate of its length beyond that disk, Eq. 4.21's sliding
+    velocity).  Per disk: f gains the factor exp(mu psi sat(v / v_sat)) (Eq. 4.45's
+    unit saturation): the tension drops towards the tip for a cable being reeled in
+    (v < 0), rises for one paying out, and is continuous through v = 0.
+    """
+    n = N_JOINTS
+    mu, vsat = P[P_MU], P[P_VSAT]
+    f = np.ones((n, 6))
+    slope = np.zeros((n, 6))
+    for k in range(6):
+        h = k % 3
+        last = 3 if k < 3 else n
+        v = 0.0
+        speed = np.zeros(n)
+        for j in range(last - 1, 0, -1):
+            v -= T0[j, k] * qd[j] + T0[n + j, k] * qd[n + j]   # d(segment j length)/dt
+            speed[j] = v
+        logf = 0.0
+        for j in range(1, last):
+            a = v3(units[j - 1, h])
+            b = mv(Rrel[j - 1], units[j, h])
+            psi = np.arctan2(norm(cross(a, b)), dot(a, b))     # contact angle at disk j-1|j
+            s = speed[j] / vsat
+            if s > 1.0:
+                s = 1.0
+            elif s < -1.0:
+                s = -1.0
+            else:
+                slope[j, k] = mu * psi / vsat
+            logf += mu * psi * s
+            f[j, k] = np.exp(logf)
+    return f, slope
+
+
+@njit(cache=True)
+def cables(P, Rrel, qd):
+    """Transmission matrix T (12x6, Eqs. 6.84-6.88) with belt friction from the joint
+    velocities qd, cable displacements delta (Eq. 6.59) and their Jacobian J = d delta / dq
+    (6x12).  Without friction T = -J^T (virtual work: a tension T_k does power
+    -T_k delta_dot_k on the tail).
+    """
+    n = N_JOINTS
+    T, delta, units = cable_geometry(P, Rrel)
     J = np.empty((6, 2 * n))
     for k in range(6):
         for r in range(2 * n):
             J[k, r] = -T[r, k]
-    mu = P[P_MU]
-    if mu > 0.0:
-        wrap = np.zeros((n, 3))   # cumulative contact angle before joint j, per hole
-        for j in range(n - 1):
-            for h in range(3):
-                a = v3(units[j, h])
-                v = mv(Rrel[j], units[j + 1, h])
-                wrap[j + 1, h] = wrap[j, h] + np.arctan2(norm(cross(a, v)), dot(a, v))
+    if P[P_MU] > 0.0:
+        f, _ = belt_friction(P, Rrel, units, T, qd)
         for k in range(6):
-            rate = 0.0
-            for r in range(2 * n):
-                rate += J[k, r] * qd[r]
-            sign = -1.0 if rate > 0.0 else 1.0
             for j in range(n):
-                f = np.exp(-sign * mu * wrap[j, k % 3])
-                T[j, k] *= f
-                T[n + j, k] *= f
+                T[j, k] *= f[j, k]
+                T[n + j, k] *= f[j, k]
     return T, delta, J
+
+
+@njit(cache=True)
+def friction_damping(P, Rrel, qd, u):
+    """Velocity Jacobian of the belt-friction load, -d(T u)/d qd, symmetric approximation.
+
+    With L_jk = d v[j, k] / d qd (the sliding speed of :func:`belt_friction`) and
+    T0 = -J^T: -d(T u)/d qd = sum_k u_k sum_j slope[j, k] L_jk L_jk^T up to the
+    factors f = 1 + O(mu psi) -- positive semi-definite (friction dissipates).  The
+    plant integrator takes this term implicitly; it is stiff when v_sat is small.
+    """
+    n = N_JOINTS
+    T0, _, units = cable_geometry(P, Rrel)
+    _, slope = belt_friction(P, Rrel, units, T0, qd)
+    B = np.zeros((2 * n, 2 * n))
+    L = np.zeros(2 * n)
+    for k in range(6):
+        if u[k] <= 0.0:
+            continue
+        for j in range(1, n):
+            c = u[k] * slope[j, k]
+            if c == 0.0:
+                continue
+            L[:] = 0.0
+            for jj in range(j, n):
+                L[jj] = T0[jj, k]
+                L[n + jj] = T0[n + jj, k]
+            for r in range(2 * n):
+                for c2 in range(2 * n):
+                    B[r, c2] += c * L[r] * L[c2]
+    return B

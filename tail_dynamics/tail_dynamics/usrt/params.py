@@ -50,6 +50,8 @@ SCHEMA: dict[str, Spec] = {
     "F_ext_pre": Spec("force", (N_JOINTS,), nonnegative=True, doc="extension-spring pretension"),
     "p_ext_T": Spec("length", (N_JOINTS, 3), doc="disk j center to extension-spring tip anchor"),
     "mu_friction": Spec("dimensionless", nonnegative=True, doc="belt-friction coefficient"),
+    "friction_velocity": Spec("velocity", positive=True,
+                              doc="cable sliding speed over which belt friction builds up (d_dot_sat, Eq. 4.45)"),
     "T_min": Spec("force", nonnegative=True, doc="minimum cable tension (Eq. 6.39)"),
     "k_cable": Spec("stiffness_linear", positive=True, doc="spool-to-cable path stiffness"),
     "c_cable": Spec("damping_linear", nonnegative=True, doc="spool-to-cable path damping"),
@@ -73,7 +75,8 @@ P_LEXT = 66         # 6
 P_FPRE = 72         # 6
 P_PET = 78          # 18: extension-spring tip anchors (6, 3)
 P_HOLE = 96         # 9: routing hole positions in the disk frame (3, 3)
-P_SIZE = 105
+P_VSAT = 105        # friction_velocity
+P_SIZE = 106
 
 
 def hole_positions(r_hl: float, offset: float) -> np.ndarray:
@@ -118,6 +121,7 @@ class UsrtModel:
     F_ext_pre: np.ndarray
     p_ext_T: np.ndarray
     mu_friction: float
+    friction_velocity: float
     T_min: float
     k_cable: float
     c_cable: float
@@ -166,6 +170,7 @@ class UsrtModel:
         P[P_FPRE:P_FPRE + 6] = self.F_ext_pre
         P[P_PET:P_PET + 18] = self.p_ext_T.ravel()
         P[P_HOLE:P_HOLE + 9] = hole_positions(self.r_hl, self.hole_angle_offset).ravel()
+        P[P_VSAT] = self.friction_velocity
         P.setflags(write=False)
         return P
 
