@@ -1,7 +1,7 @@
 """What every inner-loop step returns, with status values mirroring ``tail_msgs/msg/ControllerStatus``."""
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -12,8 +12,7 @@ STATUS_ESTIMATE_INVALID = 3     # the state estimate carries a flag; safe comman
 NO_CABLE_SET = 255              # active_cable_set when no (A, B, C, D) combination was used
 
 
-@dataclass(frozen=True)
-class Reference:
+class Reference(NamedTuple):
     """Desired position, velocity, acceleration in the reference's space (q for the R3RT, z for the USRT)."""
 
     position: np.ndarray
@@ -21,9 +20,8 @@ class Reference:
     acceleration: np.ndarray
 
 
-@dataclass(frozen=True)
-class ControlOutput:
-    """One inner-loop step.
+class ControlOutput(NamedTuple):
+    """One inner-loop step (immutable; a NamedTuple, cheap to build every step).
 
     u: R3RT (tau [N m], T_1, T_2 [N]) (Eq. 6.2) or USRT T_1..T_6 [N] (Eq. 6.39);
     status: one of the STATUS_* values; active_cable_set: 0..8 or NO_CABLE_SET;

@@ -25,9 +25,19 @@ from .common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_SING
 
 
 @njit(cache=True)
-def _linearizing_input(M, Cqd, g, T_inv, K0, K1, q, qd, q_des, qd_des, qdd_des):
-    v = qdd_des - K0 * (q - q_des) - K1 * (qd - qd_des)
-    return T_inv @ (M @ v + Cqd + g)
+def _linearizing_input(M, Cqd, g, T_inv, K0, K1, q, qd, q_des, qd_des, qdd_des, u):
+    """u = T^-1 (M v + C q_d + g), v = q_dd_des - K0 q~ - K1 q~_dot (Eq. 7.34), written into ``u``.
+
+    Plain loops: numba's ``@`` calls BLAS, whose per-call overhead dwarfs a 3x3 product.
+    """
+    v = np.empty(3)
+    for r in range(3):
+        v[r] = qdd_des[r] - K0[r] * (q[r] - q_des[r]) - K1[r] * (qd[r] - qd_des[r])
+    tau = np.empty(3)
+    for r in range(3):
+        tau[r] = M[r, 0] * v[0] + M[r, 1] * v[1] + M[r, 2] * v[2] + Cqd[r] + g[r]
+    for r in range(3):
+        u[r] = T_inv[r, 0] * tau[0] + T_inv[r, 1] * tau[1] + T_inv[r, 2] * tau[2]
 
 
 def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des, T_inv=None) -> np.ndarray:
@@ -40,7 +50,9 @@ def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des, T_inv=N
     if T_inv is None:
         T_inv = np.linalg.inv(transmission_matrix(model, q))
     f = lambda a: np.asarray(a, dtype=float)  # noqa: E731
-    return _linearizing_input(M, Cqd, g, T_inv, K0, K1, f(q), f(qd), f(q_des), f(qd_des), f(qdd_des))
+    u = np.empty(3)
+    _linearizing_input(M, Cqd, g, T_inv, K0, K1, f(q), f(qd), f(q_des), f(qd_des), f(qdd_des), u)
+    return u
 
 
 def gravity_hold(model, q) -> np.ndarray:
@@ -81,7 +93,7 @@ class R3rtController:
                                        ref.position, ref.velocity, ref.acceleration, self.T_inv)
         except (np.linalg.LinAlgError, ValueError):
             return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
-        if not math.isfinite(u.sum()):
+        if not math.isfinite(sum(u.tolist())):
             return self._safe(estimate.q, STATUS_FALLBACK_SINGULAR, error)
         self.hold.ok(u)
         return ControlOutput(u, STATUS_OK, NO_CABLE_SET, error)

@@ -7,8 +7,9 @@ last good value and is marked invalid, and the reason is recorded in
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
 from enum import IntFlag
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -24,9 +25,13 @@ class EstimateFlag(IntFlag):
     NO_PRIOR = 8       # nothing good has been seen yet; held values are the home configuration
 
 
-@dataclass(frozen=True)
-class StateEstimate:
-    """q, q_dot [rad, rad/s] in the tail's state coordinates, with per-coordinate validity."""
+#: Every combination of the flag bits, so that the per-frame path indexes instead of calling the enum.
+_FLAGS = tuple(EstimateFlag(bits) for bits in range(1 << len(EstimateFlag)))  # the 4 single bits: 16
+_NO_PRIOR = int(EstimateFlag.NO_PRIOR)
+
+
+class StateEstimate(NamedTuple):
+    """q, q_dot [rad, rad/s] in the tail's state coordinates, with per-coordinate validity (immutable)."""
 
     stamp: float
     q: np.ndarray
@@ -42,42 +47,47 @@ class StateEstimate:
 
 
 @njit(cache=True)
-def _merge(held_q, held_qd, seen_q, seen_qd, q, qd, q_ok, qd_ok):
-    """In place: held <- new where ok; seen |= ok.  Returns True when every coordinate has been seen."""
+def _merge(held, seen, values, ok):
+    """In place: held <- values where ok; seen |= ok.  Returns True when every entry has been seen."""
     all_seen = True
-    for i in range(held_q.size):
-        if q_ok[i]:
-            held_q[i] = q[i]
-            seen_q[i] = True
-        if qd_ok[i]:
-            held_qd[i] = qd[i]
-            seen_qd[i] = True
-        all_seen &= seen_q[i] and seen_qd[i]
+    for r in range(held.shape[0]):
+        for i in range(held.shape[1]):
+            if ok[r, i]:
+                held[r, i] = values[r, i]
+                seen[r, i] = True
+            all_seen &= seen[r, i]
     return all_seen
 
 
 class LastGoodHold:
-    """Merges a frame's values with the last good ones, coordinate by coordinate."""
+    """Merges a frame's values with the last good ones, coordinate by coordinate.
+
+    ``held`` (2, n) = [q, qd] is the last good state (``q``, ``qd`` are its rows).
+    """
 
     def __init__(self, n: int):
-        self.q = np.zeros(n)
-        self.qd = np.zeros(n)
-        self.seen_q = np.zeros(n, dtype=bool)
-        self.seen_qd = np.zeros(n, dtype=bool)
+        self.held = np.zeros((2, n))
+        self.seen = np.zeros((2, n), dtype=bool)
+        self.q, self.qd = self.held
 
     def merge(self, stamp, q, qd, q_ok, qd_ok, flags) -> StateEstimate:
         """Keep ``q[q_ok]``, ``qd[qd_ok]``; hold the rest; return the estimate (``flags``: int or EstimateFlag)."""
-        q_ok = np.array(q_ok, dtype=np.bool_)
-        qd_ok = np.array(qd_ok, dtype=np.bool_)
-        if not _merge(self.q, self.qd, self.seen_q, self.seen_qd, np.asarray(q, dtype=float),
-                      np.asarray(qd, dtype=float), q_ok, qd_ok):
-            flags |= EstimateFlag.NO_PRIOR
-        return StateEstimate(float(stamp), self.q.copy(), self.qd.copy(), q_ok, qd_ok, EstimateFlag(flags))
+        return self.merge_rows(stamp, np.array((q, qd), dtype=float), np.array((q_ok, qd_ok), dtype=np.bool_), flags)
+
+    def merge_rows(self, stamp, values, ok, flags) -> StateEstimate:
+        """:meth:`merge` with ``values`` (2, n) float = [q, qd] and ``ok`` (2, n) bool = [q_ok, qd_ok].
+
+        ``ok`` must be a fresh array: the estimate keeps its rows as ``q_valid``, ``qd_valid``.
+        """
+        flags = int(flags)
+        if not _merge(self.held, self.seen, values, ok):
+            flags |= _NO_PRIOR
+        held = self.held.copy()
+        return StateEstimate(float(stamp), held[0], held[1], ok[0], ok[1], _FLAGS[flags])
 
     def stale(self, stamp) -> StateEstimate:
         """The held estimate, every coordinate invalid, flagged stale."""
-        none = np.zeros(self.q.shape, dtype=bool)
-        return self.merge(stamp, self.q, self.qd, none, none, EstimateFlag.STALE)
+        return self.merge_rows(stamp, self.held, np.zeros(self.held.shape, dtype=bool), EstimateFlag.STALE)
 
 
 class FrameClock:
@@ -90,7 +100,7 @@ class FrameClock:
 
     def is_stale(self, stamp: float, sequence: int, now: float | None) -> bool:
         """Record a frame and tell whether it is stale (``now`` is the caller's clock, optional)."""
-        if not np.isfinite(stamp):
+        if not math.isfinite(stamp):
             return True
         if self.sequence is not None and (sequence == self.sequence or stamp <= self.stamp):
             return True

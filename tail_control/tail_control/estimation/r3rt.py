@@ -65,17 +65,19 @@ def _wrap(angle):
 
 @njit(cache=True)
 def decode_frame(counts, volts, zero, n_counts, belt_ratio, speed_ratios, volt_to_speed, v_full_scale,
-                 bend_limit, roll_prev):
-    """Counts and voltages to (q, q_dot), compiled.
+                 bend_limit, roll_prev, state, ok):
+    """Counts and voltages to (q, q_dot), compiled, written into the caller's arrays.
 
     Angle = centre of the count bin relative to the zero count, wrapped to
     (-pi, pi]; the roll is unwrapped against ``roll_prev`` (the last good
     unwrapped roll-encoder angle, NaN for none) and divided by the belt ratio;
     beta_l = pulley angle / 6.  Rate = voltage * omega_fs / V_fs / ratio.
-    Returns q, qd, q_ok, qd_ok, any_nan, any_out_of_range, roll_encoder.
+    Fills ``state`` (2, 3) = [q, qd] and ``ok`` (2, 3) = [q_ok, qd_ok] (values
+    not ok are 0); returns any_nan, any_out_of_range, roll_encoder.
     """
-    q, qd = np.zeros(3), np.zeros(3)
-    q_ok, qd_ok = np.zeros(3, np.bool_), np.zeros(3, np.bool_)
+    q, qd, q_ok, qd_ok = state[0], state[1], ok[0], ok[1]
+    state[:] = 0.0
+    ok[:] = False
     any_nan, out_of_range = False, False
     roll = np.nan
     for i in range(3):
@@ -102,7 +104,10 @@ def decode_frame(counts, volts, zero, n_counts, belt_ratio, speed_ratios, volt_t
         else:
             qd[i] = v * volt_to_speed / speed_ratios[i]
             qd_ok[i] = True
-    return q, qd, q_ok, qd_ok, any_nan, out_of_range, roll
+    return any_nan, out_of_range, roll
+
+
+_NAN, _OUT_OF_RANGE = int(EstimateFlag.NAN), int(EstimateFlag.OUT_OF_RANGE)
 
 
 def _three(values) -> np.ndarray:
@@ -130,9 +135,10 @@ class R3rtEstimator:
         """Estimate from one frame; ``now`` [s] enables the age check against ``stale_timeout``."""
         if self._clock.is_stale(frame.stamp, frame.sequence, now):
             return self._hold.stale(frame.stamp)
-        q, qd, q_ok, qd_ok, any_nan, out_of_range, roll = decode_frame(
-            _three(frame.encoder_counts), _three(frame.speed_voltages), *self._args, self._roll_encoder)
-        if q_ok[0]:
+        state, ok = np.empty((2, 3)), np.empty((2, 3), np.bool_)
+        any_nan, out_of_range, roll = decode_frame(
+            _three(frame.encoder_counts), _three(frame.speed_voltages), *self._args, self._roll_encoder, state, ok)
+        if ok[0, 0]:
             self._roll_encoder = roll
-        flags = (int(EstimateFlag.NAN) if any_nan else 0) | (int(EstimateFlag.OUT_OF_RANGE) if out_of_range else 0)
-        return self._hold.merge(frame.stamp, q, qd, q_ok, qd_ok, flags)
+        flags = (_NAN if any_nan else 0) | (_OUT_OF_RANGE if out_of_range else 0)
+        return self._hold.merge_rows(frame.stamp, state, ok, flags)
