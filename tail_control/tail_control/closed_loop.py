@@ -64,6 +64,34 @@ class UsrtPlant:
         self.q, self.qd = out.q, out.qd
 
 
+def usrt_rest_error(model, plant_model, K0, q, u) -> tuple[np.ndarray, np.ndarray]:
+    """Where the USRT inner loop (Eq. 7.45) leaves z at rest on a perturbed plant.
+
+    At rest the plant balances k + g_p = T_p u and the controller commands
+    mu T u = mu (M a_OL + k + g) with a_OL = -(1/3) mu^T K0 z~ (its model: M, g, T),
+    so z~ = 3 K0^-1 (mu M mu^T)^-1 mu ((T_p - T) u - (g_p - g)).  Returns the
+    mass-error part (exact at rest; springs are the same in both) and the
+    friction band: belt friction can leave (T_p - T) u anywhere up to fully
+    developed sliding, |T_p - T| <= |T| (exp(mu W) - 1), W the contact angle a
+    cable has accumulated before a joint -- the errors a Coulomb plant may keep.
+    Evaluated at the plant state q and the command u (N).
+    """
+    mu = usrt.reduced_state_matrix()
+    zero = np.zeros(12)
+    t = usrt.dynamics_terms(model, q, zero)
+    g_p = usrt.dynamics_terms(plant_model, q, zero).g
+    G = 3.0 * np.linalg.inv(mu @ t.M @ mu.T) / np.asarray(K0, dtype=float)[:, None]
+    z_mass = -G @ (mu @ (g_p - t.g))
+    band = np.zeros(12)
+    for k in range(6):   # reel cable k in fast: T_p[:, k] / T[:, k] = exp(-mu W)
+        reel_in = usrt.transmission_matrix(plant_model, q, 10.0 * t.T[:, k])[:, k]
+        on = t.T[:, k] != 0
+        gain = np.zeros(12)
+        gain[on] = t.T[on, k] / reel_in[on] - 1.0
+        band += np.abs(t.T[:, k] * gain) * u[k]
+    return z_mass, np.abs(G) @ (np.abs(mu) @ band)
+
+
 @dataclass
 class Sensing:
     """How the controller sees the plant: ``measure`` makes a raw frame from the true state (the sensor

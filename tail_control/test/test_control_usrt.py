@@ -6,7 +6,7 @@ import pytest
 import tail_dynamics.usrt as usrt
 from scipy.linalg import expm
 
-from tail_control.closed_loop import UsrtPlant, run_closed_loop, true_state, usrt_sensing
+from tail_control.closed_loop import UsrtPlant, run_closed_loop, true_state, usrt_rest_error, usrt_sensing
 from tail_control.config import load_control_parameters, load_sensor_parameters
 from tail_control.control.cable_sets import CABLE_SETS, choose_cable_set, null_direction
 from tail_control.control.common import (NO_CABLE_SET, STATUS_ESTIMATE_INVALID, STATUS_FALLBACK_INFEASIBLE,
@@ -102,36 +102,17 @@ def test_section_6_2_5_trajectories_track_with_tensions_above_t_min(case):
     assert e[-1].max() < 0.02 * stroke
 
 
-def quasi_static_error_bound(plant_model, q, u):
-    """Where Eq. 7.45 leaves z at rest on a plant with heavier links and belt friction.
-
-    At rest the plant balances k + g_p = T_p u and the controller commands
-    mu T u = mu (M a_OL + k + g) with a_OL = -(1/3) mu^T K0 z~, so
-    z~ = 3 K0^-1 (mu M mu^T)^-1 mu ((T_p - T) u - (g_p - g)).  The mass part is
-    exact; friction can leave (T_p - T) u anywhere up to fully developed sliding,
-    |T_p - T| <= |T| (exp(mu W) - 1) with W the cable's accumulated contact angle
-    (stick band of a Coulomb plant).  Returns (z~ of the mass error, friction band).
-    """
-    t = usrt.dynamics_terms(MODEL, q, np.zeros(12))
-    g_p = usrt.dynamics_terms(plant_model, q, np.zeros(12)).g
-    G = 3.0 * np.linalg.inv(MU @ t.M @ MU.T) / K0[:, None]
-    z_mass = -G @ (MU @ (g_p - t.g))
-    band = np.zeros(12)
-    for k in range(6):                      # reel cable k in fast: column ratio = exp(-mu W)
-        reel_in = usrt.transmission_matrix(plant_model, q, 10.0 * t.T[:, k])[:, k]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            gain = np.where(t.T[:, k] != 0, t.T[:, k] / reel_in - 1.0, 0.0)
-        band += np.abs(t.T[:, k] * gain) * u[k]
-    return z_mass, np.abs(G) @ (np.abs(MU) @ band)
-
-
 FRICTION = 0.05   # belt friction of the perturbed plant (control study's USRT_FRICTION)
 
 
 @pytest.mark.parametrize("mu", [0.0, FRICTION])
 @pytest.mark.parametrize("case", ["yaw", "roll"])
 def test_robust_to_mass_error_and_cable_friction_in_the_plant(case, mu):
-    """Plant 10 % heavier, with and without belt friction: tracking converges to the derived rest state."""
+    """Plant 10 % heavier, with and without belt friction: tracking converges to the derived rest state.
+
+    The rest state is the quasi-static balance of :func:`usrt_rest_error` (Eq. 7.45 against the
+    plant's k + g = T_p u); the simulation is the full dynamic plant.
+    """
     plant_model = replace(MODEL, m_0=1.1 * MODEL.m_0, m_link=1.1 * MODEL.m_link, I_link=1.1 * MODEL.I_link,
                           mu_friction=mu)
     if case == "yaw":
@@ -144,7 +125,7 @@ def test_robust_to_mass_error_and_cable_friction_in_the_plant(case, mu):
     assert np.all(log.status == STATUS_OK) and log.u.min() >= T_MIN - 1e-9
     z_err = _z(log) - log.ref
     e = np.abs(z_err)
-    z_mass, band = quasi_static_error_bound(plant_model, log.q[-1], log.u[-1])
+    z_mass, band = usrt_rest_error(MODEL, plant_model, K0, log.q[-1], log.u[-1])
     # converging: after the motion the error only shrinks (each coordinate, 0.5 s windows)
     after = e[log.t >= t_motion]
     windows = after[: len(after) // 500 * 500].reshape(-1, 500, 4).max(axis=1)

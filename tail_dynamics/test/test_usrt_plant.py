@@ -147,3 +147,38 @@ def test_bad_states_raise(q, message):
 def test_diverging_step_raises_instead_of_returning_nan():
     with pytest.raises(ValueError, match="physical range|NaN"):
         plant_step(MODEL, np.zeros(12), np.zeros(12), 0.2, tensions=[5e4, 0, 0, 0, 0, 0])
+
+
+def _step_map_radius(model, q, qd, tensions, substeps):
+    """Spectral radius of the Jacobian of one default 1 ms plant_step (central differences)."""
+    x0 = np.r_[q, qd]
+
+    def step(x):
+        out = plant_step(model, x[:12], x[12:], 1e-3, tensions=tensions, substeps=substeps)
+        return np.r_[out.q, out.qd]
+    jac = np.column_stack([(step(x0 + e) - step(x0 - e)) / 2e-8 for e in 1e-8 * np.eye(24)])
+    return np.abs(np.linalg.eigvals(jac)).max()
+
+
+@pytest.mark.parametrize("case", ["rest", "deep_in_joint_limits", "friction_near_stick"])
+def test_default_step_is_stable_in_stiff_states(case):
+    """One sub-step per 1 ms is as stable as four: the stiff loads are taken implicitly.
+
+    Linearized at rest the plant has over-damped modes up to ~6100 1/s (joint damping on the
+    light links) and, with every joint 5 deg into its limit, oscillations near 860 rad/s;
+    belt friction near zero sliding speed adds a stiff damping u mu psi / v_sat.  An explicit
+    1 ms step would amplify these (|1 - 6.1| > 1); the default step's growth factor must match
+    that of the 4x finer step (the physics) and not exceed 1 beyond the slow physical modes.
+    """
+    model, qd, u = MODEL, np.zeros(12), np.full(6, 5.0)
+    q = np.zeros(12)
+    if case == "deep_in_joint_limits":
+        q = np.full(12, np.arctan(np.tan(MODEL.beta_lim + np.radians(5.0)) / np.sqrt(2.0)))
+    elif case == "friction_near_stick":
+        model = dataclasses.replace(MODEL, mu_friction=0.1)
+        q = np.radians(np.r_[np.zeros(6), np.full(6, 15.0)])
+        qd = np.radians(np.r_[np.zeros(6), np.full(6, 1.0)])   # cable speeds ~ v_sat / 2
+        u = np.full(6, 20.0)
+    r1 = _step_map_radius(model, q, qd, u, 1)
+    r4 = _step_map_radius(model, q, qd, u, 4)
+    assert r1 < 1.0 + 2e-3 and abs(r1 - r4) < 2e-3, (r1, r4)

@@ -8,9 +8,11 @@
 * per closed-loop run ``<run>.{csv,png}``: tracking, commands (tensions) and
   controller status; runs are the R3RT quintic bend-and-roll and the USRT
   yaw-bending and rolling motions of section 6.2.5, each with the nominal
-  plant, a plant with 10 % heavier links and (USRT) cable friction, and with
-  the sensor models + estimators in the loop; plus the USRT step response
-  against Eq. 7.46 at the loop period and a 4x faster one;
+  plant, a plant with 10 % heavier links (USRT: without and with cable
+  friction mu = 0.05, run 4 s, with the converged error against the rest
+  state of ``usrt_rest_error``), and with the sensor models + estimators in
+  the loop; a USRT friction sweep (mu = 0..0.1, 10 % heavier plant); plus the
+  USRT step response against Eq. 7.46 at the loop period and a 4x faster one;
 * ``summary.json``: the numbers quoted in tail_control/doc/control.md.
 """
 from __future__ import annotations
@@ -23,7 +25,8 @@ from scipy.linalg import expm
 from tail_dynamics import r3rt, usrt
 from tail_dynamics.studies.output import save_figure, subplots, write_csv, write_summary
 
-from ..closed_loop import R3rtPlant, UsrtPlant, r3rt_sensing, run_closed_loop, true_state, usrt_sensing
+from ..closed_loop import (R3rtPlant, UsrtPlant, r3rt_sensing, run_closed_loop, true_state, usrt_rest_error,
+                           usrt_sensing)
 from ..config import load_control_parameters, load_sensor_parameters
 from ..control.common import STATUS_OK
 from ..control.r3rt import R3rtController
@@ -32,6 +35,8 @@ from ..estimation.usrt_sensors import fit_linear_coefficients, linearization_err
 from ..references import hold, r3rt_bend_and_roll, usrt_rolling, usrt_yaw_bending
 
 USRT_FRICTION = 0.05   # belt-friction coefficient of the perturbed USRT plant
+USRT_FRICTION_SWEEP = (0.0, 0.01, 0.02, 0.05, 0.1)
+USRT_PERTURBED_T_END = 4.0   # s: perturbed runs continue 3.2-3.5 s after the motion to show convergence
 MASS_ERROR = 0.10      # plant links/base 10 % heavier than the controller's model
 
 
@@ -150,27 +155,51 @@ def _usrt_run(model, plant_model, control, ref, sense, t_end):
     return run_closed_loop(plant, c, ref, sense, t_end, control.control_period)
 
 
+def _convergence(model, plant_model, control, log, t_motion) -> dict:
+    """Tracking error at the end of the motion and of the run, against the rest state of usrt_rest_error."""
+    err = log.q @ MU.T - log.ref
+    z_mass, band = usrt_rest_error(model, plant_model, control.K0, log.q[-1], log.u[-1])
+    k = int(round(t_motion / control.control_period))
+    return {"t_end_s": float(log.t[-1]), "error_at_end_of_motion_deg": np.degrees(err[k]).tolist(),
+            "converged_error_deg": np.degrees(err[-1]).tolist(),
+            "rest_mass_offset_deg": np.degrees(z_mass).tolist(),
+            "rest_friction_band_deg": np.degrees(band).tolist(),
+            "inside_rest_band": bool(np.all(np.abs(err[-1] - z_mass) <= band + 1e-9))}
+
+
 def _usrt_runs(out_dir: Path, model, control, sensors) -> dict:
     geometry = sensor_geometry(sensors, model.beta_lim)
-    perturbed = replace(_heavier(model, {"m_0", "m_link", "I_link"}), mu_friction=USRT_FRICTION)
-    motions = {"yaw": (usrt_yaw_bending(np.radians(15.0), 0.0, 0.5), 1.5),
-               "roll": (usrt_rolling(np.radians(15.0), 0.0, -np.pi, 0.0, 0.8), 1.8)}
+    heavier = _heavier(model, {"m_0", "m_link", "I_link"})
+    perturbed = replace(heavier, mu_friction=USRT_FRICTION)
+    motions = {"yaw": (usrt_yaw_bending(np.radians(15.0), 0.0, 0.5), 0.5, 1.5),
+               "roll": (usrt_rolling(np.radians(15.0), 0.0, -np.pi, 0.0, 0.8), 0.8, 1.8)}
     labels = ["psi_1", "psi_2", "eta_1", "eta_2"]
     tensions = [f"T_{k}" for k in range(1, 7)]
     out = {}
-    for motion, (ref, t_end) in motions.items():
-        variants = {"nominal": (model, true_state(12)), "heavier_friction_plant": (perturbed, true_state(12)),
-                    "estimated": (model, usrt_sensing(model, geometry, sensors, np.random.default_rng(2)))}
-        for variant, (plant_model, sense) in variants.items():
+    for motion, (ref, t_motion, t_end) in motions.items():
+        variants = {"nominal": (model, true_state(12), t_end),
+                    "heavier_plant": (heavier, true_state(12), USRT_PERTURBED_T_END),
+                    "heavier_friction_plant": (perturbed, true_state(12), USRT_PERTURBED_T_END),
+                    "estimated": (model, usrt_sensing(model, geometry, sensors, np.random.default_rng(2)), t_end)}
+        for variant, (plant_model, sense, t_run) in variants.items():
             name = f"usrt_{motion}_{variant}"
-            log = _usrt_run(model, plant_model, control, ref, sense, t_end)
+            log = _usrt_run(model, plant_model, control, ref, sense, t_run)
             out[name] = _record(out_dir, name, log, log.q @ MU.T, labels, tensions)
+            if plant_model is not model:
+                out[name]["convergence"] = _convergence(model, plant_model, control, log, t_motion)
+        # friction sweep (plant 10 % heavier): error vs mu
+        sweep = {}
+        for mu in USRT_FRICTION_SWEEP:
+            plant_model = replace(heavier, mu_friction=mu)
+            log = _usrt_run(model, plant_model, control, ref, true_state(12), USRT_PERTURBED_T_END)
+            sweep[f"mu_{mu:g}"] = _convergence(model, plant_model, control, log, t_motion)
+        out[f"usrt_{motion}_friction_sweep"] = sweep
     # Step response against Eq. 7.46, at the loop period and a 4x faster one (the deviation is structural).
     z_step = np.radians([10.0, 5.0, -10.0, 8.0])
     for dt in (control.control_period, control.control_period / 4):
         name = f"usrt_step_{dt * 1e3:g}ms"
         c = UsrtController(model, control)
-        plant = UsrtPlant(model, np.zeros(12), substeps=max(1, int(round(dt / 2.5e-4))))
+        plant = UsrtPlant(model, np.zeros(12))
         run_closed_loop(plant, c, hold(np.zeros(4)), true_state(12), 1.0, dt)
         log = run_closed_loop(plant, c, hold(z_step), true_state(12), 0.8, dt)
         z = log.q @ MU.T
@@ -202,6 +231,7 @@ def main(out_dir: Path) -> dict:
         "r3rt": _r3rt_runs(out_dir, r3rt_model, r3rt_control, r3rt_sensors),
         "usrt": _usrt_runs(out_dir, usrt_model, usrt_control, usrt_sensors),
         "settings": {"mass_error": MASS_ERROR, "usrt_plant_friction": USRT_FRICTION,
+                     "usrt_friction_velocity_m_per_s": usrt_model.friction_velocity,
                      "usrt_T_min_N": usrt_model.T_min, "control_period_s": usrt_control.control_period,
                      "r3rt_K0": r3rt_control.K0, "r3rt_K1": r3rt_control.K1,
                      "usrt_K0": usrt_control.K0, "usrt_K1": usrt_control.K1},

@@ -11,12 +11,16 @@ Figures:
   90 deg-in-0.5 s yaw bend (section 6.2.5) with the spool-commanded plant
   stepped at 1 kHz through :func:`~tail_dynamics.usrt.plant_step` (target >= 10);
   the cable plan is computed beforehand, as a controller would stream it;
+  ``plant_step`` with its defaults (one sub-step per 1 ms, stable: doc/usrt.md);
+* ``usrt_sim_realtime_factor_friction``: the same with belt friction mu = 0.05
+  (per-hole sliding directions and the implicit friction term);
 * for information ``usrt_plant_step_us`` (median wall time of one 1 ms step) and
   ``usrt_base_wrench_us``.
 """
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
@@ -75,9 +79,11 @@ def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
     ref_us = float(np.median(np.concatenate(ref_t)) * 1e6)
     wrench_us = float(np.median(sample_times(lambda: base_wrench(model, q, qd, qdd), repeats)) * 1e6)
     rtf, step_us = yaw_bend_realtime_factor(model)
+    rtf_friction, _ = yaw_bend_realtime_factor(replace(model, mu_friction=0.05))
     return {"usrt_model_us": ours_us, "pinocchio_usrt_chain_us": ref_us,
             "usrt_model_ratio_vs_pinocchio": ours_us / ref_us,
-            "usrt_sim_realtime_factor": rtf, "usrt_plant_step_us": step_us,
+            "usrt_sim_realtime_factor": rtf, "usrt_sim_realtime_factor_friction": rtf_friction,
+            "usrt_plant_step_us": step_us,
             "usrt_base_wrench_us": wrench_us}
 
 

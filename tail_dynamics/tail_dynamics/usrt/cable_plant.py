@@ -17,14 +17,17 @@ Two ways to drive it, one step function (:func:`plant_step`):
   the plan, section 5.2.2).  Chapter 6 plans ``s_k = delta_k,des`` kinematically.
 
 Integration (:func:`semi_implicit_euler`, one compiled kernel per step):
-symplectic Euler with the damping taken linearly implicit, as MuJoCo's Euler
-integrator does.  The light links (I ~ 5e-5 kg m^2) and the joint and cable
-damping make over-damped internal modes with rates up to ~7500 1/s, which an
-explicit Runge-Kutta 4 at 1 kHz cannot take (its real-axis limit is 2.8/dt);
-treated implicitly they are unconditionally stable, and the remaining
-elastic/cable oscillations (930 rad/s at rest, ~1960 rad/s with all joints in
-their limits and the cables far over-stretched) satisfy the symplectic-Euler
-bound omega dt < 2 at dt = 1 ms (use ``substeps`` for harsher cases).
+symplectic Euler with the dissipative loads taken linearly implicit, as MuJoCo's
+Euler integrator does with damping.  The light links (I ~ 5e-5 kg m^2) and the
+joint and cable damping make over-damped internal modes with rates up to ~6100
+1/s, and belt friction near zero sliding speed (unit saturation over
+``friction_velocity``) acts as a damping u mu psi / v_sat; an explicit step at
+1 kHz cannot take either (a 1 ms step with the friction term explicit grows
+12.8x per step, measured).  Taken implicitly they are unconditionally stable;
+the remaining elastic/cable oscillations (930 rad/s at rest, ~1960 rad/s with
+all joints in their limits and the cables far over-stretched) satisfy the
+symplectic-Euler bound omega dt < 2 at dt = 1 ms, so the default of one
+sub-step per call is stable (``substeps`` refines for accuracy).
 """
 from __future__ import annotations
 
@@ -39,7 +42,7 @@ from .dynamics import (accelerations, check_tensions, dynamics_terms, forward_dy
                        solve_spd, terms_kernel)
 from .kinematics import OK, as_state, chain, check_state, raise_for_status
 from .loading import friction_damping
-from .params import N_JOINTS, P_BLIM, P_CC, P_CDMP, P_CLIM, P_KC, P_KLIM, P_MU, P_TMIN, UsrtModel
+from .params import N_JOINTS, P_BLIM, P_CC, P_CDMP, P_CLIM, P_KC, P_MU, P_TMIN, UsrtModel
 
 
 @njit(cache=True)
@@ -66,19 +69,17 @@ def acceleration(P, q, qd, spool, cmd, cmd_rate):
 
 
 @njit(cache=True)
-def stiff_jacobians(P, q, qd, u, spool, J):
-    """Approximate velocity (B) and position (K) Jacobians of the stiff loads, 12x12 each.
+def damping_jacobian(P, q, qd, u, spool, J):
+    """B = -d(dissipative loads)/d qd (12x12, symmetric positive semi-definite).
 
-    B = -d(forces)/d qd: joint damping (Eqs. 6.53, 6.80: c_j on phi_j, c_j cos^2 phi_j
-    on theta_j, exact), limit damping (Eq. 6.81, c_lim (beta - beta_lim) g g^T),
-    belt friction (:func:`friction_damping`) and, with spools, c_cable J_k^T J_k of
-    every taut cable.  K = -d(forces)/d q: the joint-limit stiffness k_lim g g^T
-    (g = d beta_j / d(phi_j, theta_j)), the one elastic load stiff enough to need it
-    (module doc).  Both are symmetric positive semi-definite.
+    Joint damping (Eqs. 6.53, 6.80: c_j on phi_j, c_j cos^2 phi_j on theta_j, exact),
+    joint-limit damping (Eq. 6.81: c_lim (beta - beta_lim) g g^T, g = d beta_j /
+    d(phi_j, theta_j)), belt friction near zero sliding speed
+    (:func:`~.loading.friction_damping`) and, with spools, c_cable J_k^T J_k of
+    every taut cable.
     """
     n = 2 * N_JOINTS
     B = np.zeros((n, n))
-    K = np.zeros((n, n))
     for j in range(N_JOINTS):
         t = N_JOINTS + j
         c = P[P_CDMP + j]
@@ -90,12 +91,8 @@ def stiff_jacobians(P, q, qd, u, spool, J):
         s = np.sqrt(zx * zx + zy * zy)
         pen = np.arctan2(s, zz) - P[P_BLIM]
         if pen > 0.0:                                      # Eq. 6.81
-            g0, g1 = zx / s, -zy * cphi / s                # d beta / d(phi, theta)
-            kl, cl = P[P_KLIM], P[P_CLIM] * pen
-            K[j, j] += kl * g0 * g0
-            K[j, t] += kl * g0 * g1
-            K[t, j] += kl * g0 * g1
-            K[t, t] += kl * g1 * g1
+            g0, g1 = zx / s, -zy * cphi / s
+            cl = P[P_CLIM] * pen
             B[j, j] += cl * g0 * g0
             B[j, t] += cl * g0 * g1
             B[t, j] += cl * g0 * g1
@@ -109,17 +106,16 @@ def stiff_jacobians(P, q, qd, u, spool, J):
                 for r in range(n):
                     for c2 in range(n):
                         B[r, c2] += P[P_CC] * J[kk, r] * J[kk, c2]
-    return B, K
+    return B
 
 
 @njit(cache=True)
 def semi_implicit_euler(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
-    """Linearly implicit Euler in the stiff loads over dt (module doc).
+    """Symplectic Euler with the dissipative loads linearly implicit, over dt (module doc).
 
-    Per sub-step h: (M + h B + h^2 K) (qd+ - qd) = h (T u - C qd - d - k - g - h K qd),
-    q+ = q + h qd+, with B, K from :func:`stiff_jacobians` (the other loads are
-    explicit, symplectic Euler).  Returns status, q, qd and the tensions at the
-    start of the step.
+    Per sub-step h: (M + h B) (qd+ - qd) = h (T u - C qd - d - k - g), q+ = q + h qd+,
+    with B from :func:`damping_jacobian`.  Returns status, q, qd and the tensions at
+    the start of the step.
     """
     h = dt / substeps
     u0 = np.zeros(6)
@@ -134,10 +130,8 @@ def semi_implicit_euler(P, q, qd, dt, substeps, spool, cmd, cmd_rate):
             u = cmd.copy()
         if step == 0:
             u0 = u
-        B, K = stiff_jacobians(P, q, qd, u, spool, J)
-        rhs = matvec(T, u) - cqd - d - k - g - h * matvec(K, qd)
-        A = M + h * B + (h * h) * K
-        qd = qd + h * solve_spd(A, rhs)
+        A = M + h * damping_jacobian(P, q, qd, u, spool, J)
+        qd = qd + h * solve_spd(A, matvec(T, u) - cqd - d - k - g)
         q = q + h * qd
         s = s + h * cmd_rate
     status = check_state(P, q)
