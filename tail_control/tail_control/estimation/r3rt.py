@@ -64,14 +64,15 @@ def _wrap(angle):
 
 
 @njit(cache=True)
-def decode_frame(counts, volts, zero, n_counts, belt_ratio, speed_ratios, volt_to_speed, v_full_scale,
-                 bend_limit, roll_prev, state, ok):
+def decode_frame(counts, volts, zero, n_counts, belt_ratio, joints_per_segment, speed_ratios, volt_to_speed,
+                 v_full_scale, bend_limit, roll_prev, state, ok):
     """Counts and voltages to (q, q_dot), compiled, written into the caller's arrays.
 
     Angle = centre of the count bin relative to the zero count, wrapped to
     (-pi, pi]; the roll is unwrapped against ``roll_prev`` (the last good
     unwrapped roll-encoder angle, NaN for none) and divided by the belt ratio;
-    beta_l = pulley angle / 6.  Rate = voltage * omega_fs / V_fs / ratio.
+    beta_l = pulley angle / ``joints_per_segment`` (6; an argument, not the imported
+    constant, so numba's cache cannot keep a stale value).  Rate = voltage * omega_fs / V_fs / ratio.
     Fills ``state`` (2, 3) = [q, qd] and ``ok`` (2, 3) = [q_ok, qd_ok] (values
     not ok are 0); returns any_nan, any_out_of_range, roll_encoder.
     """
@@ -93,7 +94,7 @@ def decode_frame(counts, volts, zero, n_counts, belt_ratio, speed_ratios, volt_t
                 q[0] = roll / belt_ratio
                 q_ok[0] = True
             else:
-                q[i] = angle / JOINTS_PER_SEGMENT
+                q[i] = angle / joints_per_segment
                 q_ok[i] = abs(q[i]) <= bend_limit
                 out_of_range |= not q_ok[i]
         v = volts[i]
@@ -124,7 +125,8 @@ class R3rtEstimator:
     def __init__(self, params: R3rtSensorParameters):
         self.params = params
         p = params
-        self._args = (_zero_counts(p), float(p.encoder_counts_per_rev), p.roll_belt_ratio, motor_speed_ratios(p),
+        self._args = (_zero_counts(p), float(p.encoder_counts_per_rev), p.roll_belt_ratio,
+                      float(JOINTS_PER_SEGMENT), motor_speed_ratios(p),
                       p.escon_speed_full_scale / p.escon_voltage_full_scale, p.escon_voltage_full_scale,
                       p.bend_limit)
         self._hold = LastGoodHold(3)

@@ -23,8 +23,9 @@ from .chain import dynamics_terms_kernel, forward_dynamics_kernel, state_vector
 from .kinematics import link_kinematics
 from .params import R3rtModel
 
+# Kernel input only (the kernels never write their inputs).  Left writable on purpose: numba
+# compiles a separate specialization for a read-only array, ~1 s more cold compile per kernel.
 _ZERO = np.zeros(3)
-_ZERO.setflags(write=False)
 
 
 def dynamics_terms(model: R3rtModel, q, qd):
