@@ -137,7 +137,7 @@ def test_robust_to_mass_error_and_cable_friction_in_the_plant(case, mu):
         np.testing.assert_allclose(z_err[-1], z_mass, rtol=0, atol=np.radians(0.05))
     else:
         # ... into the rest band of the quasi-static balance (mass offset +- fully developed friction;
-        # measured: yaw eta_2 -8.1 deg inside +-24.8, roll psi_2 19.4 deg inside 4.0 +- 28.2)
+        # measured at 3 s: yaw eta_2 -8.0 deg inside +-24.9, roll psi_2 19.3 deg inside 4.0 +- 28.2)
         assert np.all(np.abs(z_err[-1] - z_mass) <= band), (np.degrees(z_err[-1]), np.degrees(z_mass),
                                                             np.degrees(band))
 
