@@ -47,10 +47,10 @@ class R3rtPlant:
 class UsrtPlant:
     """The USRT of Eq. 6.41 under held cable tensions, stepped by the model's ``plant_step``.
 
-    ``plant_step`` takes the stiff loads (joint and limit damping, joint-limit
-    stiffness, belt friction) linearly implicitly, so one sub-step per 1 ms
-    control period is stable (tail_dynamics/doc/usrt.md); ``substeps`` refines
-    the integration for accuracy studies.
+    ``plant_step`` takes the stiff dissipative loads (joint and limit damping,
+    belt friction near zero sliding speed) linearly implicitly, so one sub-step
+    per 1 ms control period is stable (tail_dynamics/doc/usrt.md); ``substeps``
+    refines the integration for accuracy studies.
     """
 
     def __init__(self, model, q0, qd0=None, substeps: int = 1):
