@@ -31,6 +31,8 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 from numba import njit
 
+from .params import JOINTS_PER_SEGMENT
+
 if TYPE_CHECKING:
     from .params import R3rtModel
 
@@ -60,7 +62,7 @@ def chain_constants(model: R3rtModel) -> ChainConstants:
     links[0, 8:10] = model.p_01_jnt[[0, 2]]
     links[1:, 7] = model.L_JC
     links[1:, 9] = model.L_JJ
-    bend = 6.0 * float(model.r_cbl)     # Eq. 6.32: six joints per segment, moment arm r_cbl
+    bend = JOINTS_PER_SEGMENT * float(model.r_cbl)     # Eq. 6.32: six joints per segment, arm r_cbl
     tail = np.array([model.gravity, *model.p_T0_jnt, model.m_RH, *model.p_RH_COM, 1.0, bend, bend])
     for arr in (links, tail):
         arr.setflags(write=False)
