@@ -15,7 +15,7 @@ import pinocchio as pin
 
 from ..r3rt import base_wrench, dynamics_and_base_wrench, dynamics_terms, gear_coupling, load_r3rt
 from ..r3rt.pinocchio_chain import build_pinocchio_chain
-from .timing import sample_times
+from .timing import paired_medians_us, sample_times
 
 
 def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
@@ -34,12 +34,7 @@ def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
         pin.crba(pm, pdata, q13)
         return pin.rnea(pm, pdata, q13, v13, a13)
 
-    ours_t, ref_t = [], []
-    for _ in range(blocks):
-        ours_t.append(sample_times(ours, repeats, warmup=20))
-        ref_t.append(sample_times(reference, repeats, warmup=20))
-    ours_us = float(np.median(np.concatenate(ours_t)) * 1e6)
-    ref_us = float(np.median(np.concatenate(ref_t)) * 1e6)
+    ours_us, ref_us = paired_medians_us(ours, reference, blocks, repeats)
     terms_us = float(np.median(sample_times(lambda: dynamics_terms(model, q, qd), repeats)) * 1e6)
     wrench_us = float(np.median(sample_times(lambda: base_wrench(model, q, qd, qdd), repeats)) * 1e6)
     return {"r3rt_model_us": ours_us, "pinocchio_r3rt_chain_us": ref_us,

@@ -23,3 +23,18 @@ def sample_times(fn: Callable[[], object], repeats: int = 2000, warmup: int = 50
 def median_us(fn: Callable[[], object], repeats: int = 2000, warmup: int = 50) -> float:
     """Median wall time of one call of ``fn`` in microseconds."""
     return float(np.median(sample_times(fn, repeats, warmup)) * 1e6)
+
+
+def paired_medians_us(ours: Callable[[], object], reference: Callable[[], object],
+                      blocks: int = 10, repeats: int = 500) -> tuple[float, float]:
+    """Median times [us] of ``ours`` and ``reference``, sampled in alternating blocks.
+
+    Alternating keeps a load change on the machine from falling on one side only,
+    so the ratio of the two is comparable between runs.
+    """
+    ours_t, ref_t = [], []
+    for _ in range(blocks):
+        ours_t.append(sample_times(ours, repeats, warmup=20))
+        ref_t.append(sample_times(reference, repeats, warmup=20))
+    return (float(np.median(np.concatenate(ours_t)) * 1e6),
+            float(np.median(np.concatenate(ref_t)) * 1e6))

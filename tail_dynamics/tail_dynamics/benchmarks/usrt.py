@@ -29,7 +29,7 @@ from ..trajectories import sine_acceleration
 from ..usrt import base_wrench, dynamics_terms, load_usrt, plant_step, static_equilibrium
 from ..usrt.pinocchio_reference import PIN_ORDER, pinocchio_chain
 from ..usrt.planning import uniform_joint_plan
-from .timing import sample_times
+from .timing import paired_medians_us, sample_times
 
 DT = 1e-3
 
@@ -71,12 +71,7 @@ def run(blocks: int = 10, repeats: int = 500) -> dict[str, float]:
         pin.crba(pm, pdata, qp)
         return pin.rnea(pm, pdata, qp, vp, ap)
 
-    ours_t, ref_t = [], []
-    for _ in range(blocks):
-        ours_t.append(sample_times(ours, repeats, warmup=20))
-        ref_t.append(sample_times(reference, repeats, warmup=20))
-    ours_us = float(np.median(np.concatenate(ours_t)) * 1e6)
-    ref_us = float(np.median(np.concatenate(ref_t)) * 1e6)
+    ours_us, ref_us = paired_medians_us(ours, reference, blocks, repeats)
     wrench_us = float(np.median(sample_times(lambda: base_wrench(model, q, qd, qdd), repeats)) * 1e6)
     rtf, step_us = yaw_bend_realtime_factor(model)
     rtf_friction, _ = yaw_bend_realtime_factor(replace(model, mu_friction=0.05))

@@ -16,11 +16,11 @@ from __future__ import annotations
 from math import atan2, isnan, sqrt
 
 import numpy as np
-from ._jit import jit
+from .._jit import jit
 
 from .friction import cable_tensions, rod_contacts, saturation
 from .kinematics import add, column, cross, dot, rot, scale, sub
-from .linalg import cholesky
+from ..linalg import cholesky
 
 
 @jit

@@ -17,11 +17,11 @@ which numpy's per-call overhead on 3-vectors cannot reach.
 from __future__ import annotations
 
 import numpy as np
-from ._jit import jit
+from .._jit import jit
 
 from .actuation import cable_loads, rod_loads
 from .kinematics import add, axpy, chain, cross, disk_positions, dot, rot, scale, sub, wrench_projection
-from .linalg import cho_solve, cholesky
+from ..linalg import cho_solve, cholesky
 from .loading import coupling_forces, hole_offsets_local
 from .params import ROD, ContinuumModel
 

@@ -34,9 +34,9 @@ from __future__ import annotations
 from math import tanh
 
 import numpy as np
-from ._jit import jit
+from .._jit import jit
 
-from .linalg import cho_solve
+from ..linalg import cho_solve
 
 
 @jit

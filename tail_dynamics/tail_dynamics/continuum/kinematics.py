@@ -29,7 +29,7 @@ from __future__ import annotations
 from math import cos, factorial, sin, sqrt
 
 import numpy as np
-from ._jit import jit
+from .._jit import jit
 
 _NT = 12  # series terms; truncation < 1e-17 for theta <= 1
 

@@ -23,7 +23,7 @@ contributes -G J_zz eps_i / L_0 on eps_i.  Damping (Eq. 4.42) likewise gives
 from __future__ import annotations
 
 import numpy as np
-from ._jit import jit
+from .._jit import jit
 
 from .kinematics import chain
 

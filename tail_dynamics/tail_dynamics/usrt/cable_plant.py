@@ -37,9 +37,9 @@ import numpy as np
 from numba import njit
 from scipy.optimize import root
 
+from ..linalg import solve_spd
 from ._linalg import matvec
-from .dynamics import (accelerations, check_tensions, dynamics_terms, forward_dynamics_kernel,
-                       solve_spd, terms_kernel)
+from .dynamics import accelerations, check_tensions, dynamics_terms, forward_dynamics_kernel, terms_kernel
 from .kinematics import OK, as_state, chain, check_state, raise_for_status
 from .loading import friction_damping
 from .params import N_JOINTS, P_BLIM, P_CC, P_CDMP, P_CLIM, P_KC, P_MU, P_TMIN, UsrtModel

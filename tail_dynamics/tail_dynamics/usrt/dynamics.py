@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit
 
 from .kinematics import NOT_FINITE, OK, as_state, chain, check_state, raise_for_status
+from ..linalg import solve_spd
 from ._linalg import add, axpy, cross, dot, matvec, mtv, mv, put, scl, sub, v3
 from .loading import cables, coupling, elastic_energy
 from .params import N_JOINTS, P_GRAV, P_INER, P_LJC, P_LJJ, P_MASS, UsrtModel
@@ -167,35 +168,6 @@ def terms_kernel(P, q, qd):
     k, d = coupling(P, Rrel, qd)
     T, delta, J = cables(P, Rrel, qd)
     return status, M, cqd, d, k, g, T, delta, J
-
-
-@njit(cache=True)
-def solve_spd(M, b):
-    """Solve M x = b for symmetric positive definite M (Cholesky)."""
-    n = M.shape[0]
-    L = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1):
-            s = M[i, j]
-            for p in range(j):
-                s -= L[i, p] * L[j, p]
-            if i == j:
-                L[i, i] = np.sqrt(s)
-            else:
-                L[i, j] = s / L[j, j]
-    y = np.empty(n)
-    for i in range(n):
-        s = b[i]
-        for p in range(i):
-            s -= L[i, p] * y[p]
-        y[i] = s / L[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        s = y[i]
-        for p in range(i + 1, n):
-            s -= L[p, i] * x[p]
-        x[i] = s / L[i, i]
-    return x
 
 
 @njit(cache=True)

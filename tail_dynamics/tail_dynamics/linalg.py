@@ -1,9 +1,12 @@
-"""Small dense Cholesky factor/solve for the numba kernels (no LAPACK call overhead).
+"""Small dense Cholesky factor/solve for the models' numba kernels (no LAPACK call overhead).
 
-fastmath lets the inner products vectorize; these loops hold no NaN/inf logic."""
+Used by the USRT (Eq. 6.41) and continuum (Eqs. 4.1-4.4, 4.49-4.58) kernels.
+fastmath lets the inner products vectorize; these loops hold no NaN/inf logic.
+"""
 from __future__ import annotations
 
 import numpy as np
+
 from ._jit import jit
 
 
@@ -43,3 +46,9 @@ def cho_solve(L, b):
             t -= L[k, i] * x[k]
         x[i] = t / L[i, i]
     return x
+
+
+@jit(fastmath=True)
+def solve_spd(M, b):
+    """x with M x = b for a symmetric positive definite M."""
+    return cho_solve(cholesky(M), b)

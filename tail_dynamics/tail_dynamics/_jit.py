@@ -1,4 +1,4 @@
-"""The one numba decorator of the continuum kernels: cached, numpy error model
+"""The numba decorator of the continuum and shared linear-algebra kernels: cached, numpy error model
 (no Python-style zero-division checks inside the per-step arithmetic)."""
 from functools import partial
 
