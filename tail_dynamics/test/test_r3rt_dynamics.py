@@ -57,12 +57,15 @@ def test_terms_equal_pinocchio_crba_rnea(name):
         assert rel(g, g_ref) < 1e-9
 
 
-def test_single_term_functions_match_dynamics_terms():
-    q, qd = random_states(1)
-    M, Cqd, g = dynamics_terms(MODEL, q[0], qd[0])
-    np.testing.assert_array_equal(mass_matrix(MODEL, q[0]), M)
-    np.testing.assert_array_equal(coriolis_vector(MODEL, q[0], qd[0]), Cqd)
-    np.testing.assert_array_equal(gravity_vector(MODEL, q[0]), g)
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_single_term_functions_equal_pinocchio(name):
+    """mass_matrix, coriolis_vector, gravity_vector on their own (M and g evaluated at q_d = 0)."""
+    model = MODELS[name]
+    for q, qd in zip(*random_states(5)):
+        M_ref, C_ref, g_ref = pinocchio_terms(model, q, qd)
+        assert rel(mass_matrix(model, q), M_ref) < 1e-9
+        assert rel(coriolis_vector(model, q, qd), C_ref) < 1e-9
+        assert rel(gravity_vector(model, q), g_ref) < 1e-9
 
 
 def test_mass_matrix_symmetric_positive_definite():

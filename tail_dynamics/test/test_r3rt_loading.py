@@ -3,7 +3,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from tail_dynamics.r3rt import (base_wrench, dynamics_and_base_wrench, dynamics_terms, forward_dynamics,
+from tail_dynamics.r3rt import (base_wrench, dynamics_and_base_wrench, forward_dynamics,
                                 forward_dynamics_and_base_wrench, gear_coupling, link_kinematics,
                                 load_r3rt, segment_bend_to_joint_angle, static_base_wrench)
 from tail_dynamics.r3rt.pinocchio_chain import build_pinocchio_chain
@@ -43,17 +43,30 @@ def test_wrench_equals_pinocchio_joint_0_force_plus_housing():
         assert np.max(np.abs(M - M_ref)) < 1e-9 * np.linalg.norm(M_ref)
 
 
-def test_combined_fast_paths_agree_with_single_functions():
-    q, qd, u = RNG.uniform(-2.0, 2.0, (3, 3))
-    qdd = forward_dynamics(MODEL, q, qd, u)
-    M, Cqd, g, F, Mt = dynamics_and_base_wrench(MODEL, q, qd, qdd)
-    for a, b in zip((M, Cqd, g), dynamics_terms(MODEL, q, qd)):
-        np.testing.assert_array_equal(a, b)
-    qdd2, F2, M2 = forward_dynamics_and_base_wrench(MODEL, q, qd, u)
-    np.testing.assert_allclose(qdd2, qdd, rtol=1e-14)
-    np.testing.assert_allclose(F2, F, rtol=1e-12)
-    np.testing.assert_allclose(M2, Mt, rtol=1e-12)
-    np.testing.assert_allclose(base_wrench(MODEL, q, qd, qdd)[0], F, rtol=1e-14)
+def test_combined_fast_paths_satisfy_pinocchio_rnea():
+    """forward_dynamics_and_base_wrench: G^T RNEA(G q, G qd, G qdd) = T u (Eqs. 6.4, 6.32) and the
+    joint-0 wrench at that qdd; dynamics_and_base_wrench: G^T RNEA = M qdd + C qd + g, same wrench."""
+    pm = build_pinocchio_chain(MODEL)
+    pd = pm.createData()
+    W_RH = MODEL.m_RH * MODEL.gravity * X_T
+    for q, qd, u in RNG.uniform(-2.0, 2.0, (5, 3, 3)):
+        Tu = np.array([u[0], 6 * MODEL.r_cbl * u[1], 6 * MODEL.r_cbl * u[2]])   # Eq. 6.32
+        q13 = G @ q
+        pin.forwardKinematics(pm, pd, q13)
+        qdd_plain = forward_dynamics(MODEL, q, qd, u)
+        tau_plain = G.T @ pin.rnea(pm, pd, q13, G @ qd, G @ qdd_plain)
+        assert np.max(np.abs(tau_plain - Tu)) < 1e-9 * np.linalg.norm(Tu)
+        qdd, F, Mt = forward_dynamics_and_base_wrench(MODEL, q, qd, u)
+        tau = G.T @ pin.rnea(pm, pd, q13, G @ qd, G @ qdd)
+        f = pd.oMi[1].act(pd.f[1])
+        F_ref, M_ref = f.linear + W_RH, f.angular + np.cross(MODEL.p_RH_COM, W_RH)
+        assert np.max(np.abs(tau - Tu)) < 1e-9 * np.linalg.norm(Tu)
+        M, Cqd, g, F2, Mt2 = dynamics_and_base_wrench(MODEL, q, qd, qdd)
+        assert np.max(np.abs(M @ qdd + Cqd + g - tau)) < 1e-9 * np.linalg.norm(tau)
+        for got in (F, F2):
+            assert np.max(np.abs(got - F_ref)) < 1e-9 * np.linalg.norm(F_ref)
+        for got in (Mt, Mt2):
+            assert np.max(np.abs(got - M_ref)) < 1e-9 * np.linalg.norm(M_ref)
 
 
 def roll_case_peak_force(bend1, bend2, t):
