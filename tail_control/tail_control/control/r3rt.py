@@ -44,11 +44,11 @@ def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des, T_inv=N
     """u of Eq. 7.34 for diagonal gains K0, K1 (3-vectors).
 
     ``T_inv``: T^-1 when already known (T of Eq. 6.32 does not depend on q);
-    otherwise T(q) is inverted, raising LinAlgError if singular.
+    otherwise T is inverted here.
     """
     M, Cqd, g = dynamics_terms(model, q, qd)
     if T_inv is None:
-        T_inv = np.linalg.inv(transmission_matrix(model, q))
+        T_inv = np.linalg.inv(transmission_matrix(model))
     f = lambda a: np.asarray(a, dtype=float)  # noqa: E731
     u = np.empty(3)
     _linearizing_input(M, Cqd, g, T_inv, K0, K1, f(q), f(qd), f(q_des), f(qd_des), f(qdd_des), u)
@@ -57,7 +57,7 @@ def feedback_linearization(model, K0, K1, q, qd, q_des, qd_des, qdd_des, T_inv=N
 
 def gravity_hold(model, q) -> np.ndarray:
     """u = T^-1 g(q): holds the tail against gravity with no feedback (the safe command)."""
-    return np.linalg.solve(transmission_matrix(model, q), gravity_vector(model, q))
+    return np.linalg.solve(transmission_matrix(model), gravity_vector(model, q))
 
 
 class R3rtController:

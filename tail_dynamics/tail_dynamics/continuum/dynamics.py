@@ -25,8 +25,6 @@ from ..linalg import cho_solve, cholesky
 from .loading import coupling_forces, hole_offsets_local
 from .params import ROD, ContinuumModel
 
-NO_FIXED_SATURATION = np.nan
-
 
 def packed(model: ContinuumModel) -> tuple:
     """The model's parameters as the flat tuple the kernels take."""

@@ -51,7 +51,7 @@ def gravity_vector(model: R3rtModel, q) -> np.ndarray:
     return dynamics_terms(model, q, _ZERO)[2]
 
 
-def transmission_matrix(model: R3rtModel, q=None) -> np.ndarray:
+def transmission_matrix(model: R3rtModel) -> np.ndarray:
     """Actuation transmission T of Eq. 6.32: diag(1, 6 r_cbl, 6 r_cbl), u = [tau, T_1, T_2].
 
     Independent of q; the S-path routing (Eq. 6.31) cancels T_2 over segment 1.
