@@ -70,6 +70,24 @@ class Spec:
     doc: str = ""
 
 
+def check_value(where: str, arr: np.ndarray, spec: Spec, shown: str | None = None) -> np.ndarray | float:
+    """``arr`` (SI, float) if it has ``spec``'s shape, is finite and meets its bounds, else ParameterError.
+
+    ``where`` starts every message (it names the source and the key); ``shown`` is how the
+    value is quoted in it (default: ``arr``).  Scalars are returned as float.
+    """
+    shown = repr(arr.tolist()) if shown is None else shown
+    if arr.shape != tuple(spec.shape):
+        raise ParameterError(f"{where} must have shape {tuple(spec.shape)}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{where} must be finite, got {shown}")
+    if spec.positive and not np.all(arr > 0):
+        raise ParameterError(f"{where} must be positive, got {shown}")
+    if spec.nonnegative and not np.all(arr >= 0):
+        raise ParameterError(f"{where} must be non-negative, got {shown}")
+    return float(arr) if arr.shape == () else arr
+
+
 def convert(key: str, raw, spec: Spec, source: str = "<dict>") -> np.ndarray | float:
     """Convert one ``[value, unit]`` entry to SI and validate it against ``spec``."""
     where = f"{source}: parameter '{key}'"
@@ -85,15 +103,7 @@ def convert(key: str, raw, spec: Spec, source: str = "<dict>") -> np.ndarray | f
         arr = np.asarray(value, dtype=float) * units[unit]
     except (TypeError, ValueError) as exc:
         raise ParameterError(f"{where} is not numeric: {value!r}") from exc
-    if arr.shape != tuple(spec.shape):
-        raise ParameterError(f"{where} must have shape {tuple(spec.shape)}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ParameterError(f"{where} must be finite, got {value!r}")
-    if spec.positive and not np.all(arr > 0):
-        raise ParameterError(f"{where} must be positive, got {value!r} {unit}")
-    if spec.nonnegative and not np.all(arr >= 0):
-        raise ParameterError(f"{where} must be non-negative, got {value!r} {unit}")
-    return float(arr) if arr.shape == () else arr
+    return check_value(where, arr, spec, f"{value!r} {unit}")
 
 
 def parse_parameters(raw: Mapping, schema: Mapping[str, Spec], source: str = "<dict>") -> dict:

@@ -57,6 +57,11 @@ def test_replace_rebuilds_derived_arrays_and_validates():
         dataclasses.replace(m, m_link=-1.0)
     with pytest.raises(ParameterError, match="p_01_jnt"):
         dataclasses.replace(m, p_01_jnt=np.array([0.0, 0.01, 0.15]))
+    # replace is checked against SCHEMA like a file: finite values, positive inertias
+    with pytest.raises(ParameterError, match="'p_T0_jnt' must be finite"):
+        dataclasses.replace(m, p_T0_jnt=np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(ParameterError, match="'I_link' must be positive"):
+        dataclasses.replace(m, I_link=np.array([-1e-4, 1e-4, 1e-4]))
 
 
 def test_segment_bend_is_six_joint_angles():

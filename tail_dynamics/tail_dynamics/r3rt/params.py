@@ -13,7 +13,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..params import ParameterError, Spec, config_dir, load_parameters, parse_parameters
+from ..params import ParameterError, Spec, check_value, config_dir, load_parameters, parse_parameters
 
 #: Joints (and links) per actuated segment; fixed by the gear pairs of section 5.1.2.
 JOINTS_PER_SEGMENT = 6
@@ -90,17 +90,13 @@ class R3rtModel:
     chain: object = field(init=False, repr=False)      # chain.ChainConstants of the fast path
 
     def __post_init__(self):
-        for key in ("p_T0_jnt", "p_01_jnt", "p_0_JC", "I_0", "I_link", "p_RH_COM"):
-            arr = np.array(getattr(self, key), dtype=float)
-            if arr.shape != (3,):
-                raise ParameterError(f"R3rtModel: parameter '{key}' must have shape (3,), got {arr.shape}")
-            arr.setflags(write=False)
-            object.__setattr__(self, key, arr)
-        for key in ("r_cbl", "L_JJ", "L_JC", "m_0", "m_link", "gravity"):
-            if not float(getattr(self, key)) > 0:
-                raise ParameterError(f"R3rtModel: parameter '{key}' must be positive, got {getattr(self, key)!r}")
-        if not float(self.m_RH) >= 0:
-            raise ParameterError(f"R3rtModel: parameter 'm_RH' must be non-negative, got {self.m_RH!r}")
+        # Every field is checked against SCHEMA, so a model built by dataclasses.replace is
+        # validated exactly like one read from a file.
+        for key, spec in SCHEMA.items():
+            value = check_value(f"R3rtModel: parameter '{key}'", np.array(getattr(self, key), dtype=float), spec)
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, key, value)
         for key in ("p_01_jnt", "p_0_JC"):
             if getattr(self, key)[1] != 0.0:
                 raise ParameterError(

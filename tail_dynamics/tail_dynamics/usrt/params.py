@@ -14,7 +14,7 @@ from typing import Mapping
 
 import numpy as np
 
-from ..params import ParameterError, Spec, config_dir, load_parameters, parse_parameters
+from ..params import ParameterError, Spec, check_value, config_dir, load_parameters, parse_parameters
 
 #: Universal joints (and moving links) of the USRT; joints 1-3 form segment 1, 4-6 segment 2.
 N_JOINTS = 6
@@ -133,17 +133,8 @@ class UsrtModel:
         # checked exactly like one read from a file.
         raw = {f.name: getattr(self, f.name) for f in fields(self) if f.init}
         for key, spec in SCHEMA.items():
-            arr = np.asarray(raw[key], dtype=float)
-            where = f"UsrtModel: parameter '{key}'"
-            if arr.shape != spec.shape:
-                raise ParameterError(f"{where} must have shape {spec.shape}, got {arr.shape}")
-            if not np.all(np.isfinite(arr)):
-                raise ParameterError(f"{where} must be finite")
-            if spec.positive and not np.all(arr > 0):
-                raise ParameterError(f"{where} must be positive")
-            if spec.nonnegative and not np.all(arr >= 0):
-                raise ParameterError(f"{where} must be non-negative")
-            object.__setattr__(self, key, float(arr) if arr.shape == () else arr.copy())
+            value = check_value(f"UsrtModel: parameter '{key}'", np.array(raw[key], dtype=float), spec)
+            object.__setattr__(self, key, value)
         if abs(self.L_JD + self.L_DJ - self.L_JJ) > 1e-9:
             raise ParameterError(
                 f"UsrtModel: parameters 'L_JD' + 'L_DJ' ({self.L_JD + self.L_DJ} m) must equal "
