@@ -13,15 +13,12 @@ _, PARAMS = load_sensor_parameters()
 BETA_LIM = np.radians(35.0)  # Table 6.2
 GEOM = us.sensor_geometry(PARAMS, BETA_LIM)
 R, L = GEOM.radius, GEOM.length
+MODEL = load_usrt()
 
 
 def _rot_z(a):
     c, s = np.cos(a), np.sin(a)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _usrt():
-    return load_usrt(), link_kinematics
 
 
 def _random_state(rng, n=1, scale=0.8):
@@ -37,7 +34,7 @@ def _random_state(rng, n=1, scale=0.8):
 
 def test_forward_kinematics_matches_sensor_endpoints_on_the_model_chain():
     """Eqs. 7.1-7.4 against endpoint positions built from the model's link frames and joint centres."""
-    model, link_kinematics = _usrt()
+    model = MODEL
     rng = np.random.default_rng(3)
     for q in _random_state(rng, 20):
         kin = link_kinematics(model, q)
@@ -109,7 +106,7 @@ def test_linearization_error_map_is_bounded_and_zero_at_home():
 
 
 def test_gyro_rates_match_finite_differences_of_link_frames():
-    model, link_kinematics = _usrt()
+    model = MODEL
     rng = np.random.default_rng(4)
     q = _random_state(rng, 1)[0]
     qd = rng.uniform(-3, 3, 12)
@@ -124,7 +121,7 @@ def test_gyro_rates_match_finite_differences_of_link_frames():
 
 
 def test_joint_rates_full_and_simplified_recover_qd():
-    model, _ = _usrt()
+    model = MODEL
     rng = np.random.default_rng(5)
     for q in _random_state(rng, 10):
         qd = rng.uniform(-4, 4, 12)
@@ -135,7 +132,7 @@ def test_joint_rates_full_and_simplified_recover_qd():
 
 
 def test_estimator_noise_levels_follow_the_sensor_sensitivity():
-    model, _ = _usrt()
+    model = MODEL
     rng = np.random.default_rng(6)
     est = UsrtEstimator(GEOM, PARAMS.stale_timeout)
     q = np.zeros(12)
@@ -148,7 +145,7 @@ def test_estimator_noise_levels_follow_the_sensor_sensitivity():
 
 @pytest.mark.parametrize("method", ["exact", "analytic", "linear"])
 def test_estimator_accuracy_per_method(method):
-    model, _ = _usrt()
+    model = MODEL
     rng = np.random.default_rng(7)
     est = UsrtEstimator(GEOM, PARAMS.stale_timeout, method=method)
     worst = 0.0
@@ -165,7 +162,7 @@ def test_estimator_accuracy_per_method(method):
 
 
 def test_bad_readings_flagged_held_and_never_raised():
-    model, _ = _usrt()
+    model = MODEL
     est = UsrtEstimator(GEOM, PARAMS.stale_timeout)
     rng = np.random.default_rng(8)
     q0 = _random_state(rng, 1)[0]
