@@ -108,3 +108,15 @@ def test_damping_dissipates_at_the_rayleigh_rate():
     np.testing.assert_allclose(dQ, -C * qd, rtol=1e-9,
                                atol=1e-12 * np.abs(dyn.generalized_forces(model, q, qd)).max())
     assert qd @ dQ < 0
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda m: dyn.simulate(m, np.full(m.n, np.nan), 0.01), "q and q_dot must be finite"),
+    (lambda m: dyn.mass_matrix(m, np.zeros(m.n - 1)), r"must have shape \(24,\)"),
+    (lambda m: dyn.simulate(m, np.zeros(m.n), 0.01, [np.nan, 0.0, 0.0]), "forces must be finite"),
+    (lambda m: dyn.simulate(m, np.zeros(m.n), 0.01, [-1.0, 0.0, 0.0]), "cannot push"),
+    (lambda m: dyn.simulate(m, np.zeros(m.n), 0.01, dt=-1e-4), "need dt > 0"),
+])
+def test_bad_inputs_raise_naming_what_is_wrong(call, message):
+    with pytest.raises(ValueError, match=message):
+        call(MODELS["cable"])

@@ -1,6 +1,7 @@
 """R3RT link kinematics (Eqs. 6.5-6.11, 6.17-6.19) against Pinocchio and finite differences."""
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from tail_dynamics.r3rt import gear_coupling, link_kinematics, load_r3rt
 from tail_dynamics.r3rt.pinocchio_chain import build_pinocchio_chain
@@ -47,3 +48,10 @@ def test_jacobian_rates_are_time_derivatives():
         np.testing.assert_allclose(kin.Jd_p, (plus.J_p - minus.J_p) / (2 * h), atol=1e-7)
         np.testing.assert_allclose(kin.Jd_w, (plus.J_w - minus.J_w) / (2 * h), atol=1e-7)
         np.testing.assert_allclose(kin.v_com, (plus.p_com - minus.p_com) / (2 * h), atol=1e-7)
+
+
+def test_wrong_state_shape_names_the_argument():
+    with pytest.raises(ValueError, match=r"q must have shape \(3,\)"):
+        link_kinematics(MODEL, [0.0, 0.1])
+    with pytest.raises(ValueError, match=r"qd must have shape \(3,\)"):
+        link_kinematics(MODEL, np.zeros(3), np.zeros(13))

@@ -172,6 +172,8 @@ def _inputs(model, u):
     u = np.zeros(model.n_elements) if u is None else np.asarray(u, dtype=float).reshape(-1)
     if u.shape != (model.n_elements,):
         raise ValueError(f"expected {model.n_elements} {model.kind} forces, got shape {u.shape}")
+    if not np.all(np.isfinite(u)):
+        raise ValueError(f"{model.kind} forces must be finite, got {u}")
     if model.kind != ROD and np.any(u < 0):
         raise ValueError(f"cable tensions must be >= 0 (a cable cannot push), got {u}")
     return u
@@ -182,6 +184,8 @@ def _state(model, q, qd):
     qd = np.zeros_like(q) if qd is None else np.ascontiguousarray(qd, dtype=float)
     if q.shape != (model.n,) or qd.shape != (model.n,):
         raise ValueError(f"q and q_dot must have shape ({model.n},)")
+    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        raise ValueError("q and q_dot must be finite (no NaN or inf)")
     return q, qd
 
 
@@ -244,6 +248,9 @@ def simulate(model, q0, duration, u=None, qd0=None, dt=None, record_dt=1e-3):
     """
     q0, qd0 = _state(model, q0, qd0)
     dt = model.time_step if dt is None else float(dt)
+    if not (dt > 0 and record_dt > 0 and duration >= 0):
+        raise ValueError(f"simulate: need dt > 0, record_dt > 0, duration >= 0; got dt={dt}, "
+                         f"record_dt={record_dt}, duration={duration}")
     stride = max(1, int(round(record_dt / dt)))
     n_steps = int(round(duration / dt / stride)) * stride
     qs, qds = _rk4(packed(model), q0, qd0, _inputs(model, u), dt, n_steps, stride)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .chain import state_vector
 from .params import N_LINKS, R3rtModel, gear_coupling
 
 _G = gear_coupling()
@@ -63,7 +64,7 @@ def _rot_y(a: np.ndarray) -> np.ndarray:
 
 def link_kinematics(model: R3rtModel, q, qd=None) -> LinkKinematics:
     """Link orientations, positions and Jacobians of Eqs. 6.5-6.11 in the tail frame."""
-    q = np.asarray(q, dtype=float)
+    q = state_vector(q)
     theta = _G @ q                                   # Eq. 6.5 (theta_0 = phi)
     alpha = np.concatenate([[0.0], np.cumsum(theta[1:])])
     R0 = _rot_z(q[0])
@@ -87,7 +88,7 @@ def link_kinematics(model: R3rtModel, q, qd=None) -> LinkKinematics:
     J_w = np.einsum("ikc,kq->icq", J13_w, _G)
     if qd is None:
         return LinkKinematics(R, xi, p_jnt, p_com, J_p, J_w)
-    qd = np.asarray(qd, dtype=float)
+    qd = state_vector(qd, "qd")
     omega = J_w @ qd                                  # Eq. 6.11
     v_com = J_p @ qd
     # Joint centre k is carried by link k-1: its velocity from joints m < k.
