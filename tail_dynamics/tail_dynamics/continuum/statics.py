@@ -25,13 +25,13 @@ from .kinematics import disk_positions
 @dataclass(frozen=True)
 class StaticEquilibrium:
     """q (n,), disk positions p_1..p_8 (8, 3), transmission state (tensions
-    (8, 3) or rod contacts (6, 8)), residual |Q| and whether it converged."""
+    (8, 3) or rod contacts (6, 8)) and the residual max |Q| in SI units
+    (at most 1e-9; :func:`static_equilibrium` raises otherwise)."""
 
     q: np.ndarray
     positions: np.ndarray
     transmission: np.ndarray
     residual: float
-    converged: bool
 
 
 def static_equilibrium(model, u=None, saturation=0.0, q0=None, steps=None, tol=1e-12):
@@ -61,12 +61,11 @@ def static_equilibrium(model, u=None, saturation=0.0, q0=None, steps=None, tol=1
     q, res, sol = solve(start, steps, "hybr")
     if res > 1e-9:   # harder cases (e.g. saturation -1 at 30 N): finer continuation, LM
         q, res, sol = solve(start, 4 * steps, "lm")
-    ok = res <= 1e-9
-    if not ok:
+    if res > 1e-9:
         raise RuntimeError(f"static equilibrium did not converge: {sol.message} (|Q| = {res:.3g})")
     return StaticEquilibrium(q=q, positions=disk_positions(model, q),
                              transmission=transmission_state(model, q, None, u, sat),
-                             residual=res, converged=ok)
+                             residual=res)
 
 
 def stiffness_matrix(model, q, u=None, saturation=0.0, h=1e-7):
