@@ -32,6 +32,27 @@ def _stats(fn) -> tuple[float, float]:
     return float(np.median(t)), float(np.percentile(t, 99))
 
 
+def _loop_figures(name: str, estimator, controller, frame_at, ref, dynamics_terms) -> dict:
+    """Figures of one tail: estimator + control law per step, estimator alone, dynamics_terms alone.
+
+    ``frame_at(k)`` is the sensor frame of step k (fresh sequence number and stamp).
+    """
+    k = [0]
+
+    def step():
+        k[0] += 1
+        return controller.step(estimator.update(frame_at(k[0])), ref)
+
+    def estimate_only():
+        k[0] += 1
+        return estimator.update(frame_at(k[0]))
+
+    med, p99 = _stats(step)
+    return {f"{name}_control_step_us": med, f"{name}_control_step_p99_us": p99,
+            f"{name}_estimator_us": _stats(estimate_only)[0],
+            f"{name}_dynamics_terms_us": _stats(dynamics_terms)[0]}
+
+
 def _usrt() -> dict:
     model = usrt.load_usrt()
     _, control = load_control_parameters()
@@ -41,23 +62,10 @@ def _usrt() -> dict:
     q = np.radians(np.r_[np.full(6, 8.0), np.full(6, 12.0)])
     qd = rng.uniform(-1, 1, 12)
     frame = usrt_frame(model, geometry, sensors, q, qd, 0.0, 0, rng)
-    estimator, controller = UsrtEstimator(geometry, sensors.stale_timeout), UsrtController(model, control)
-    ref = Reference(MU @ q + 0.01, MU @ qd, np.ones(4))
-    k = [0]
-
-    def step():
-        k[0] += 1
-        est = estimator.update(UsrtSensorFrame(k[0] * 1e-3, k[0], frame.distances, frame.gyros))
-        return controller.step(est, ref)
-
-    def estimate_only():
-        k[0] += 1
-        return estimator.update(UsrtSensorFrame(k[0] * 1e-3, k[0], frame.distances, frame.gyros))
-
-    med, p99 = _stats(step)
-    return {"usrt_control_step_us": med, "usrt_control_step_p99_us": p99,
-            "usrt_estimator_us": _stats(estimate_only)[0],
-            "usrt_dynamics_terms_us": _stats(lambda: usrt.dynamics_terms(model, q, qd))[0]}
+    return _loop_figures(
+        "usrt", UsrtEstimator(geometry, sensors.stale_timeout), UsrtController(model, control),
+        lambda k: UsrtSensorFrame(k * 1e-3, k, frame.distances, frame.gyros),
+        Reference(MU @ q + 0.01, MU @ qd, np.ones(4)), lambda: usrt.dynamics_terms(model, q, qd))
 
 
 def _r3rt() -> dict:
@@ -66,23 +74,10 @@ def _r3rt() -> dict:
     sensors, _ = load_sensor_parameters()
     q, qd = np.radians([30.0, 10.0, -5.0]), np.array([1.0, -0.5, 0.8])
     frame = r3rt_frame(sensors, q, qd, 0.0, 0)
-    estimator, controller = R3rtEstimator(sensors), R3rtController(model, control)
-    ref = Reference(q + 0.01, qd, np.ones(3))
-    k = [0]
-
-    def step():
-        k[0] += 1
-        est = estimator.update(R3rtEncoderFrame(k[0] * 1e-3, k[0], frame.encoder_counts, frame.speed_voltages))
-        return controller.step(est, ref)
-
-    def estimate_only():
-        k[0] += 1
-        return estimator.update(R3rtEncoderFrame(k[0] * 1e-3, k[0], frame.encoder_counts, frame.speed_voltages))
-
-    med, p99 = _stats(step)
-    return {"r3rt_control_step_us": med, "r3rt_control_step_p99_us": p99,
-            "r3rt_estimator_us": _stats(estimate_only)[0],
-            "r3rt_dynamics_terms_us": _stats(lambda: r3rt.dynamics_terms(model, q, qd))[0]}
+    return _loop_figures(
+        "r3rt", R3rtEstimator(sensors), R3rtController(model, control),
+        lambda k: R3rtEncoderFrame(k * 1e-3, k, frame.encoder_counts, frame.speed_voltages),
+        Reference(q + 0.01, qd, np.ones(3)), lambda: r3rt.dynamics_terms(model, q, qd))
 
 
 def run() -> dict[str, float]:
