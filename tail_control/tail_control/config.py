@@ -11,9 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from tail_dynamics.params import ParameterError, Spec, config_dir, parse_parameters
+from tail_dynamics.params import ParameterError, Spec, config_dir, parse_parameters, read_parameter_file
 
 R3RT_SENSOR_SCHEMA = {
     "encoder_counts_per_rev": Spec("dimensionless", positive=True, doc="MA3 counts per revolution"),
@@ -113,10 +112,7 @@ class UsrtSensorParameters:
 
 
 def _sections(path: Path, names) -> dict:
-    try:
-        raw = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ParameterError(f"{path}: cannot read parameter file: {exc}") from exc
+    raw = read_parameter_file(path)
     if not isinstance(raw, dict) or set(raw) != set(names):
         got = sorted(raw) if isinstance(raw, dict) else type(raw).__name__
         raise ParameterError(f"{path}: expected sections {sorted(names)}, got {got}")

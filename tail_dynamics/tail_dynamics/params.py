@@ -119,14 +119,17 @@ def parse_parameters(raw: Mapping, schema: Mapping[str, Spec], source: str = "<d
     return {key: convert(key, raw[key], spec, source) for key, spec in schema.items()}
 
 
-def load_parameters(path: str | Path, schema: Mapping[str, Spec]) -> dict:
-    """Read a YAML parameter file and return its values in SI units (see module doc)."""
-    path = Path(path)
+def read_parameter_file(path: str | Path):
+    """The parsed YAML of a parameter file, or ParameterError naming the file."""
     try:
-        raw = yaml.safe_load(path.read_text())
+        return yaml.safe_load(Path(path).read_text())
     except (OSError, yaml.YAMLError) as exc:
         raise ParameterError(f"{path}: cannot read parameter file: {exc}") from exc
-    return parse_parameters(raw, schema, str(path))
+
+
+def load_parameters(path: str | Path, schema: Mapping[str, Spec]) -> dict:
+    """Read a YAML parameter file and return its values in SI units (see module doc)."""
+    return parse_parameters(read_parameter_file(path), schema, str(Path(path)))
 
 
 def config_dir() -> Path:
