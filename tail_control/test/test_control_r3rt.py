@@ -5,13 +5,13 @@ import numpy as np
 import pytest
 import tail_dynamics.r3rt as r3rt
 from scipy.linalg import expm
-from tail_dynamics.trajectories import quintic
 
 from tail_control.closed_loop import R3rtPlant, r3rt_sensing, run_closed_loop, true_state
 from tail_control.config import load_control_parameters, load_sensor_parameters
 from tail_control.control.common import (STATUS_ESTIMATE_INVALID, STATUS_OK, ControlOutput, Reference)
 from tail_control.control.r3rt import R3rtController, gravity_hold
 from tail_control.estimation.estimate import EstimateFlag, StateEstimate
+from tail_control.references import r3rt_bend_and_roll
 
 MODEL = r3rt.load_r3rt()
 CONTROL, _ = load_control_parameters()
@@ -19,11 +19,7 @@ SENSORS, _ = load_sensor_parameters()
 K0, K1 = np.array(CONTROL.K0), np.array(CONTROL.K1)
 Q_FINAL = np.radians([90.0, 15.0, 15.0])   # roll 90 deg while both segments bend 15 deg per joint (90 deg each)
 E0 = np.radians([5.0, -2.0, 3.0])          # initial error q - q_des at t = 0
-
-
-def reference(t):
-    s, sd, sdd = quintic(t, 0.1, 0.6, 0.0, 1.0)
-    return Reference(Q_FINAL * s, Q_FINAL * sd, Q_FINAL * sdd)
+reference = r3rt_bend_and_roll(Q_FINAL, 0.1, 0.6)   # quintic 0 -> Q_FINAL over [0.1, 0.6] s
 
 
 def eq_7_35(t, e0):
