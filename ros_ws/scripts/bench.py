@@ -4,25 +4,12 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import pkgutil
 import sys
 from pathlib import Path
 
-PACKAGES = ("tail_dynamics", "tail_control", "tail_drivers", "legged_sim")
+from discovery import discover
+
 NOT_BENCHMARKS = {"timing"}
-
-
-def discover() -> dict[str, str]:
-    found = {}
-    for pkg in PACKAGES:
-        try:
-            benches = importlib.import_module(f"{pkg}.benchmarks")
-        except ModuleNotFoundError:
-            continue
-        for info in pkgutil.iter_modules(benches.__path__):
-            if info.name not in NOT_BENCHMARKS and not info.name.startswith("_"):
-                found[info.name] = f"{pkg}.benchmarks.{info.name}"
-    return found
 
 
 def main(argv=None) -> int:
@@ -30,7 +17,7 @@ def main(argv=None) -> int:
     parser.add_argument("names", nargs="*", help="benchmark modules to run (default: all)")
     parser.add_argument("--out", default="out/bench.json")
     args = parser.parse_args(argv)
-    benches = discover()
+    benches = discover("benchmarks", NOT_BENCHMARKS)
     names = args.names or sorted(benches)
     unknown = [n for n in names if n not in benches]
     if unknown:

@@ -7,27 +7,13 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import pkgutil
 import sys
 import time
 from pathlib import Path
 
-PACKAGES = ("tail_dynamics", "tail_control", "legged_sim")
+from discovery import discover
+
 NOT_STUDIES = {"output"}
-
-
-def discover() -> dict[str, str]:
-    """Map study name -> module path over every package that has ``studies``."""
-    found = {}
-    for pkg in PACKAGES:
-        try:
-            studies = importlib.import_module(f"{pkg}.studies")
-        except ModuleNotFoundError:
-            continue
-        for info in pkgutil.iter_modules(studies.__path__):
-            if info.name not in NOT_STUDIES and not info.name.startswith("_"):
-                found[info.name] = f"{pkg}.studies.{info.name}"
-    return found
 
 
 def main(argv=None) -> int:
@@ -35,7 +21,7 @@ def main(argv=None) -> int:
     parser.add_argument("names", nargs="*", default=["all"], help="study names, 'all' or 'list'")
     parser.add_argument("--out", default="out", help="output folder (default: out)")
     args = parser.parse_args(argv)
-    studies = discover()
+    studies = discover("studies", NOT_STUDIES)
     if args.names == ["list"]:
         print("\n".join(sorted(studies)))
         return 0

@@ -20,11 +20,6 @@ def sample_times(fn: Callable[[], object], repeats: int = 2000, warmup: int = 50
     return out
 
 
-def median_us(fn: Callable[[], object], repeats: int = 2000, warmup: int = 50) -> float:
-    """Median wall time of one call of ``fn`` in microseconds."""
-    return float(np.median(sample_times(fn, repeats, warmup)) * 1e6)
-
-
 def paired_medians_us(ours: Callable[[], object], reference: Callable[[], object],
                       blocks: int = 10, repeats: int = 500) -> tuple[float, float]:
     """Median times [us] of ``ours`` and ``reference``, sampled in alternating blocks.

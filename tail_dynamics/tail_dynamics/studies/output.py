@@ -29,15 +29,6 @@ def write_csv(path: Path, columns: Mapping[str, np.ndarray]) -> Path:
     return path
 
 
-def read_csv(path: Path) -> dict[str, np.ndarray]:
-    """Read a CSV written by :func:`write_csv` back into columns."""
-    with Path(path).open() as fh:
-        reader = csv.reader(fh)
-        names = next(reader)
-        rows = np.array([[float(v) for v in row] for row in reader])
-    return {n: rows[:, i] for i, n in enumerate(names)}
-
-
 def _jsonable(obj):
     if isinstance(obj, Mapping):
         return {str(k): _jsonable(v) for k, v in obj.items()}
