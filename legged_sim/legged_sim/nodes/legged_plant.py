@@ -27,6 +27,7 @@ from nav_msgs.msg import Odometry
 from rclpy.lifecycle import TransitionCallbackReturn
 from legged_sim.nodes.plant_lifecycle import SteppedPlant
 from tail_control.node_support import (
+    freeze_long_lived,
     LIFECYCLE_SETTINGS,
     NodeParameters,
     Setting,
@@ -116,6 +117,7 @@ class LeggedPlantNode(SteppedPlant):
         self._entities = [self.wrench_sub, self.create_timer(1.0, self.report)]
         self.get_logger().info(f"configured: {p['robot']} ({p['gait']}) at {1 / p['plant_period']:.0f} Hz"
                                f"{' (lockstep)' if lock else ''}")
+        freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:

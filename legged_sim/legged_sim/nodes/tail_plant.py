@@ -47,6 +47,7 @@ from tail_control.control.r3rt import gravity_hold
 from tail_control.estimation.estimate import EstimateFlag, StateEstimate
 from legged_sim.nodes.plant_lifecycle import SteppedPlant
 from tail_control.node_support import (
+    freeze_long_lived,
     LIFECYCLE_SETTINGS,
     NodeParameters,
     Setting,
@@ -155,6 +156,7 @@ class TailPlant(SteppedPlant):
         self.window_timeouts = 0
         self.get_logger().info(f"configured: {self.tail} plant at {1 / p['plant_period']:.0f} Hz, control every "
                                f"{self.ratio} steps{' (lockstep)' if lock else ''}")
+        freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
     def _warm(self):

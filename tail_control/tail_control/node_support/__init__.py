@@ -1,5 +1,6 @@
 """Shared ROS side of every node of the workspace: QoS profiles, parameters from the library's specs,
-lifecycle bringup, ``/diagnostics`` messages, and the run/shutdown helper (see each module's doc).
+lifecycle bringup, ``/diagnostics`` messages, the collector's freeze for warm processes, and the run/shutdown
+helper (see each module's doc).
 
 A node built on it::
 
@@ -15,6 +16,7 @@ A node built on it::
 """
 from . import qos
 from .diagnostics import diagnostic_array
+from .heap import freeze_long_lived
 from .lifecycle import BringupError, LifecycleClient, bring_down, bring_up, state_of
 from .parameters import NodeParameters, Setting, defaults_of, si_unit, spec_descriptor
 from .runner import (
@@ -45,6 +47,7 @@ __all__ = [
     "bring_up",
     "defaults_of",
     "diagnostic_array",
+    "freeze_long_lived",
     "main_for",
     "make_executor",
     "qos",

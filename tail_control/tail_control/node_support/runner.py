@@ -71,6 +71,7 @@ from rclpy.lifecycle import LifecycleNode
 from rclpy.signals import SignalHandlerOptions
 from tail_dynamics.params import ParameterError
 
+from .heap import freeze_long_lived
 from .lifecycle import BringupError, bring_down, bring_up
 
 EXIT_OK, EXIT_ERROR, EXIT_PARAMETER = 0, 1, 2
@@ -133,6 +134,7 @@ def run(factories: Sequence[Callable], args=None, executor: str = "single", spin
         for node in nodes:
             if isinstance(node, LifecycleNode) and _autostart(node):
                 bring_up(node)
+        freeze_long_lived()        # the nodes are built (a lifecycle node freezes again once configured)
         while not _stop.is_set() and rclpy.ok():
             ex.spin_once(timeout_sec=spin_period)
         _drain(ex, nodes)

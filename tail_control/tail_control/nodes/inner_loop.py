@@ -61,6 +61,7 @@ from ..control.safe import safe_command
 from ..control.usrt import UsrtController
 from ..estimation.estimate import EstimateFlag, LastGoodHold, StateEstimate
 from ..node_support import (
+    freeze_long_lived,
     LIFECYCLE_SETTINGS,
     NodeParameters,
     Setting,
@@ -156,6 +157,7 @@ class InnerLoop(LifecycleNode):
         self._last_miss_report = -MISS_REPORT_PERIOD
         self.get_logger().info(f"configured: {self.tail} inner loop at {1 / period:.0f} Hz"
                                f"{' (lockstep)' if self.lockstep else ''}, kernels compiled")
+        freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:

@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 from tail_control.references import usrt_yaw_bending
+from tail_control.node_support.heap import freeze_long_lived
 
 from ..direct_loop import direct_loop
 from ..hardware.config import load_driver_config
@@ -80,6 +81,7 @@ def _library(link: Path, lockstep: bool, seconds: float, priority: int):
     loop = direct_loop(hw, usrt_yaw_bending(BEND, 0.2, 1.0), PERIOD, record=True, lockstep=lockstep,
                        deadline_periods=None if lockstep else 3.0)     # kernels compiled before the port opens
     hw.configure()
+    freeze_long_lived()     # as the direct_loop node does once configured (node_support.heap)
     hw.enable()
     stop = threading.Event()
     start = time.monotonic()

@@ -44,6 +44,8 @@ from pathlib import Path
 
 import numpy as np
 
+from tail_control.node_support.heap import freeze_long_lived
+
 from ..hardware.config import load_driver_config
 from ..hardware.interface import TailHardware
 from ..hardware.links import SerialLink
@@ -131,6 +133,7 @@ def run() -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         link = Path(tmp) / "ttyTAIL"
         emulator, emulator_policy = _start_emulator(link)   # before this thread's priority: not inherited
+        freeze_long_lived()     # as the driver node does once configured (node_support.heap)
         try:
             with fifo_priority(PRIORITY) as policy:
                 for _ in range(SEGMENTS):

@@ -13,6 +13,8 @@ import signal
 import sys
 import threading
 
+from tail_control.node_support.heap import freeze_long_lived
+
 from ..realtime import MAX_PRIORITY, set_fifo_priority
 
 
@@ -29,6 +31,7 @@ def main(argv=None) -> int:
         parser.error(f"--realtime-priority must be 0..{MAX_PRIORITY}, got {args.realtime_priority}")
     from .device import EmulatedMcu        # the plant's kernels load here: after the arguments are checked
     mcu = EmulatedMcu(args.tail, link=args.link, seed=args.seed, lockstep=args.lockstep)
+    freeze_long_lived()            # no full collector pass over the warm process during the steps
     policy = set_fifo_priority(args.realtime_priority)     # after the kernels are warm
     stop = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):

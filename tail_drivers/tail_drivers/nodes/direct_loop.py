@@ -48,6 +48,7 @@ from sensor_msgs.msg import JointState
 from tail_control import converters as cv
 from tail_control.config import load_sensor_parameters
 from tail_control.node_support import (
+    freeze_long_lived,
     LIFECYCLE_SETTINGS,
     NodeParameters,
     Setting,
@@ -178,6 +179,7 @@ class DirectLoopNode(LifecycleNode):
         self.get_logger().info(f"configured {self.tail} on {g('port')}: firmware "
                                f"{'.'.join(map(str, self.hw.hello.firmware_version))}, control at "
                                f"{1 / period:.0f} Hz{' (lockstep)' if self.lockstep else ''}, kernels compiled")
+        freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:

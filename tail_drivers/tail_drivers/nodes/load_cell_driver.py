@@ -24,6 +24,7 @@ from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from std_srvs.srv import Trigger
 from tail_control.converters import base_wrench_to_msg, ns_to_stamp, seconds_to_stamp
 from tail_control.node_support import (
+    freeze_long_lived,
     LIFECYCLE_SETTINGS,
     NodeParameters,
     Setting,
@@ -96,6 +97,7 @@ class LoadCellDriver(LifecycleNode):
         self._stop.clear()
         self._thread = threading.Thread(target=self._io_loop, name="load_cell_io", daemon=True)
         self._thread.start()
+        freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
     def _open(self) -> bool:

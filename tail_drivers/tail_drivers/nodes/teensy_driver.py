@@ -49,6 +49,7 @@ from tail_control.converters import (
     stamp_to_seconds,
 )
 from tail_control.node_support import (
+    freeze_long_lived,
     LIFECYCLE_SETTINGS,
     NodeParameters,
     Setting,
@@ -137,6 +138,7 @@ class TeensyDriver(LifecycleNode):
         self._thread.start()
         self.get_logger().info(f"configured {self.tail} on {g('port')}: firmware "
                                f"{'.'.join(map(str, self.hw.hello.firmware_version))}, device {self.hw.state.value}")
+        freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
     def on_activate(self, state) -> TransitionCallbackReturn:
