@@ -205,12 +205,13 @@ def replay_control_steps(tail: str, msgs: dict, period: float, reference_timeout
     the status (USRT all six, R3RT
     T_1, T_2); the whole command is counted (``Replay.whole``), not asserted, since commands are best effort.
     A joint state the recorder missed (at most ``MISSED_JOINT_STATES`` of the steps) ends the replay there.
-    ``actuator_mass``: the USRT controller's reflected rotor inertia, as the node builds it (the direct loop's
-    ``reflected_inertia`` of the transmission; the inner_loop node: none).
+    ``actuator_mass``: the controller's reflected rotor inertia, as the node builds it (through the emulated
+    hardware ``reflected_inertia`` of the transmission, which graph.py gives the inner loop and the direct loop
+    takes itself; on the tail_plant: none).
     """
     control = replace(load_control_parameters()[0 if tail == "r3rt" else 1], control_period=period)
     model = r3rt.load_r3rt() if tail == "r3rt" else usrt.load_usrt()
-    ctl = R3rtController(model, control) if tail == "r3rt" else UsrtController(model, control, actuator_mass)
+    ctl = (R3rtController if tail == "r3rt" else UsrtController)(model, control, actuator_mass)
     hold = LastGoodHold(3 if tail == "r3rt" else 12)
     timeout_ns = round(reference_timeout * 1e9)
     joints = by_stamp(msgs["/tail/joint_states"])

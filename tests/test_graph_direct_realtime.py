@@ -68,9 +68,8 @@ from emulated_runs import (
     summary,
 )
 from tail_control.config import load_control_parameters
-from tail_drivers.direct_loop import reflected_inertia
 from tail_drivers.nodes.direct_loop import SETTINGS as DIRECT_LOOP_SETTINGS
-from tail_drivers.transmission import load_transmission
+from tail_drivers.transmission import load_transmission, reflected_inertia
 
 from tail_dynamics import usrt
 

@@ -78,11 +78,10 @@ from emulated_runs import (
 )
 from tail_control.config import load_control_parameters, load_sensor_parameters
 from tail_control.nodes.inner_loop import SETTINGS as INNER_LOOP_SETTINGS
-from tail_drivers.direct_loop import reflected_inertia
 from tail_drivers.hardware.config import load_driver_config
-from tail_drivers.transmission import load_transmission
+from tail_drivers.transmission import load_transmission, reflected_inertia
 
-from tail_dynamics import usrt
+from tail_dynamics import r3rt, usrt
 from tail_dynamics.r3rt import JOINTS_PER_SEGMENT
 
 DURATION = 3.0                 # wall seconds from the outer loop's start
@@ -195,7 +194,8 @@ def test_summary_matches_truth_and_references_on_one_clock(run):
 def test_every_control_step_is_the_librarys_law_on_what_the_node_had(run):
     """The replay of the module doc: every real control step of the bag, through the library controller."""
     tail, _, msgs = run
-    mass = reflected_inertia(load_transmission("usrt")) if tail == "usrt" else None   # graph.py gives the inner loop
+    # graph.py gives the inner loop the rotors' inertia
+    mass = reflected_inertia(load_transmission(tail, **({"model": r3rt.load_r3rt()} if tail == "r3rt" else {})))
     replay = replay_control_steps(tail, plain(msgs), PERIOD, INNER_LOOP_SETTINGS["reference_timeout"].default, mass)
     valid = replay.steps - replay.invalid   # a diverged, starved run reads out of the sensors' range (NaN) a while
     assert replay.whole >= 0.9 * valid, replay

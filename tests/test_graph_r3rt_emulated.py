@@ -47,7 +47,7 @@ from tail_control.references import r3rt_bend_and_roll
 from tail_drivers.emulator.plant import MotorCommand, emulated_tail
 from tail_drivers.hardware.commands import setpoints
 from tail_drivers.hardware.config import load_driver_config
-from tail_drivers.transmission import load_transmission
+from tail_drivers.transmission import load_transmission, reflected_inertia
 
 from tail_dynamics import r3rt
 
@@ -75,7 +75,8 @@ def _independent_loop(msgs, delay_periods: int):
     """Max |q - r| per coordinate of the loop of the module doc over the bag's references."""
     model = r3rt.load_r3rt()
     tr = load_transmission("r3rt", model=model)
-    ctl = R3rtController(model, replace(load_control_parameters()[0], control_period=PERIOD))
+    ctl = R3rtController(model, replace(load_control_parameters()[0], control_period=PERIOD),
+                         reflected_inertia(tr))           # as graph.py gives the inner loop
     peak = np.asarray(load_driver_config("r3rt").peak_current)
     refs = sorted(by_stamp(msgs["/tail/reference"]).items())
     truth = by_stamp(msgs["/tail/true_joint_states"])

@@ -433,11 +433,12 @@ def main(argv=None) -> int:
         args.duration = 2.2
     if args.direct and (args.source != "emulated" or args.composed):
         ap.error("--direct needs --source emulated and no --composed")
-    if args.source == "emulated" and args.tail == "usrt" and not args.direct:
-        # motors on the cables: the law's mass matrix carries their rotors (the direct loop does it itself)
-        from tail_drivers.direct_loop import reflected_inertia
-        from tail_drivers.transmission import load_transmission
-        extra.setdefault("inner_loop", {})["actuator_mass"] = reflected_inertia(load_transmission("usrt")).tolist()
+    if args.source == "emulated" and not args.direct:
+        # motors on the tail: the law's mass matrix carries their rotors (the direct loop does it itself)
+        from tail_drivers.transmission import load_transmission, reflected_inertia
+        from tail_dynamics import r3rt
+        tr = load_transmission(args.tail, **({"model": r3rt.load_r3rt()} if args.tail == "r3rt" else {}))
+        extra.setdefault("inner_loop", {})["actuator_mass"] = reflected_inertia(tr).tolist()
     for item in args.set:
         key, _, value = item.partition("=")
         node, _, param = key.partition(".")

@@ -40,14 +40,15 @@ PIN_DATA = PIN.createData()
 T_HAND = np.diag([1.0, JOINTS_PER_SEGMENT * MODEL.r_cbl, JOINTS_PER_SEGMENT * MODEL.r_cbl])
 
 
-def pinocchio_forward(q, qd, u):
+def pinocchio_forward(q, qd, u, rotor=np.zeros(3)):
     """q_dd of the R3RT from Pinocchio's 13-joint chain (CRBA + RNEA, reduced by the gear map G of Eq. 6.5):
-    an implementation that shares nothing with tail_dynamics.r3rt.dynamics_terms."""
+    an implementation that shares nothing with tail_dynamics.r3rt.dynamics_terms; ``rotor``: motor
+    inertias [kg m^2] on the three state coordinates added to the reduced mass matrix."""
     q13, v13 = G @ q, G @ qd
     M13 = pin.crba(PIN, PIN_DATA, q13).copy()
     M13 = np.triu(M13) + np.triu(M13, 1).T
     b13 = pin.rnea(PIN, PIN_DATA, q13, v13, np.zeros(13)).copy()
-    return np.linalg.solve(G.T @ M13 @ G, T_HAND @ u - G.T @ b13)
+    return np.linalg.solve(G.T @ M13 @ G + np.diag(rotor), T_HAND @ u - G.T @ b13)
 
 
 class PinocchioPlant(R3rtPlant):
@@ -92,6 +93,26 @@ def test_command_gives_the_outer_loop_acceleration_in_pinocchio():
             StateEstimate(0.0, q, qd, np.ones(3, bool), np.ones(3, bool), EstimateFlag.NONE), ref)
         v = ref.acceleration - K0 * (q - ref.position) - K1 * (qd - ref.velocity)   # xi = 0 at the first step
         np.testing.assert_allclose(pinocchio_forward(q, qd, out.u), v, rtol=1e-9, atol=1e-9 * np.abs(v).max())
+
+
+def test_actuator_mass_enters_the_law_as_rotor_inertia_on_the_state():
+    """With the rotors' inertia m_r (the bench's 0.0069, 0.11, 0.11 kg m^2), Eq. 7.34 on M + diag m_r linearizes
+    the chain with rotors exactly; the law without them leaves q_dd off by up to m_r / (M + m_r) of v."""
+    rotor = np.array([0.0068607, 0.1097712, 0.1097712])
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        q, qd = rng.uniform(-0.5, 0.5, 3), rng.uniform(-2, 2, 3)
+        ref = Reference(q + rng.normal(0, 0.05, 3), qd + rng.normal(0, 0.5, 3), rng.normal(0, 5, 3))
+        est = StateEstimate(0.0, q, qd, np.ones(3, bool), np.ones(3, bool), EstimateFlag.NONE)
+        v = ref.acceleration - K0 * (q - ref.position) - K1 * (qd - ref.velocity)
+        heavy = R3rtController(MODEL, LOADED, actuator_mass=rotor).step(est, ref)
+        np.testing.assert_allclose(pinocchio_forward(q, qd, heavy.u, rotor), v, rtol=1e-9,
+                                   atol=1e-9 * np.abs(v).max())
+        light = R3rtController(MODEL, LOADED).step(est, ref)
+        assert np.abs(pinocchio_forward(q, qd, light.u, rotor) - v).max() > 0.1 * np.abs(v).max()
+    for bad in ([1.0, 2.0], [0.1, -0.1, 0.1], [0.1, np.nan, 0.1]):
+        with pytest.raises(ValueError, match="actuator_mass"):
+            R3rtController(MODEL, LOADED, actuator_mass=bad)
 
 
 def test_error_obeys_eq_7_35_on_the_pinocchio_plant():

@@ -265,27 +265,22 @@ class LoopParts:
     speed_per_volt: float
 
 
-def reflected_inertia(tr) -> np.ndarray:
-    """eta n^2 J_r [kg] per actuator: the rotor inertia as a mass on the actuator coordinate (the motor's
-    J_r w_dot = k_t i - u / (eta n) with w = n x_dot: the input delivered is eta n k_t i - eta n^2 J_r x_dd)."""
-    return tr.efficiency * tr.ratio ** 2 * tr.rotor_inertia
-
-
 def loop_parts(tail: str, model, control, sensors, escon, method: str = "exact") -> LoopParts:
     """The estimator, controller, transmission and safe command of ``tail`` for ``model``, the
     control parameters ``control`` (its ``control_period`` is the loop's), the tail's sensor
     parameters ``sensors`` and the ESCON scaling ``escon`` (the R3RT sensor parameters' ESCON
     fields); every numba kernel is compiled here on a synthetic step, never on a loop's first sample.
-    The USRT controller carries the motors' rotor inertia reflected onto the cables (``actuator_mass``
-    of :class:`~tail_control.control.usrt.UsrtController`: eta n^2 J_r of the transmission), which
-    the tensions made through the spools must also accelerate (doc/direct_loop.md, tracking)."""
+    The controller carries the motors' rotor inertia on its law's coordinates (``actuator_mass`` of
+    :class:`~tail_control.control.usrt.UsrtController` and :class:`~tail_control.control.r3rt.R3rtController`:
+    :func:`~.transmission.reflected_inertia`), which the inputs made through the gears must also
+    accelerate (doc/direct_loop.md, tracking)."""
     from tail_control.closed_loop import r3rt_sensing, usrt_sensing
     from tail_control.control.r3rt import R3rtController
     from tail_control.control.usrt import UsrtController
     from tail_control.estimation.estimate import EstimateFlag, StateEstimate
     from tail_control.estimation.usrt_sensors import sensor_geometry
 
-    from .transmission import load_transmission
+    from .transmission import load_transmission, reflected_inertia
 
     transmission = load_transmission(tail, **({"model": model} if tail == "r3rt" else {}))
     if tail == "usrt":
@@ -301,7 +296,7 @@ def loop_parts(tail: str, model, control, sensors, escon, method: str = "exact")
             return r3rt_sensing(sensors, None)
 
         def controller():
-            return R3rtController(model, control)
+            return R3rtController(model, control, reflected_inertia(transmission))
 
         n, m = 3, 3
     warm, ok = sensing(), np.ones(n, dtype=bool)

@@ -129,6 +129,18 @@ def actuator_inputs(tr: Transmission, currents, x_dd=None, x_d=None) -> np.ndarr
     return tr.efficiency * tr.ratio * torque
 
 
+def reflected_inertia(tr: Transmission) -> np.ndarray:
+    """The rotors' inertia on the coordinates of the tail's inner-loop law, one value per motor.
+
+    A motor turning theta = n x obeys J_r theta_dd = k_t i - u / (eta n), so the input it delivers is
+    eta n k_t i - eta n^2 J_r x_dd: eta n^2 J_r [kg] rides on each actuator coordinate.  The USRT's law
+    works on its cables (x = -delta(q)): eta n^2 J_r per cable.  The R3RT's law works on the state
+    q = T^-1 x (Eq. 6.32, ``state_scale`` = diag T): eta (n s)^2 J_r [kg m^2] per state coordinate, the
+    diag(eta n_q^2 J_r) the emulated R3RT adds to M (Eq. 6.4 with the rotors)."""
+    n = tr.ratio if tr.state_scale is None else tr.ratio * tr.state_scale
+    return tr.efficiency * n ** 2 * tr.rotor_inertia
+
+
 def motor_velocities(tr: Transmission, x_d) -> np.ndarray:
     """Motor shaft speeds [rad/s] for actuator rates x_d (velocity set points)."""
     return tr.ratio * _vector(x_d, tr.n_motors, "x_d")

@@ -47,6 +47,18 @@ def test_r3rt_roll_torque_with_rotor_inertia_and_friction():
     assert slow[0] == pytest.approx(0.45 * 0.15, rel=1e-12)
 
 
+def test_reflected_inertia_on_each_law_coordinate_by_hand():
+    # USRT, per cable: 0.81 x (15 / 0.017)^2 x 44e-7 = 2.775 kg; 0.81 x (26 / 0.0245)^2 x 24.2e-7 = 2.208 kg
+    assert tm.reflected_inertia(TUS) == pytest.approx([2.775] * 3 + [2.208] * 3, abs=1e-3)
+    # R3RT, per state coordinate: roll motor 45 turns per rad, 0.77 x 45^2 x 44e-7 = 0.006861 kg m^2; a bend
+    # motor 30 per pulley rad, the pulley 6 per joint rad: n_q = 180, 0.77 x 180^2 x 44e-7 = 0.1098 kg m^2
+    assert tm.reflected_inertia(TR3) == pytest.approx([0.006861, 0.10977, 0.10977], rel=1e-3)
+    # the law's coordinate is what the rotor's energy says: 1/2 J_r (n x_d)^2 = 1/2 m (x_d)^2 (eta aside)
+    for tr, scale in ((TUS, np.ones(6)), (TR3, TR3.state_scale)):
+        n = tr.ratio * scale
+        assert tm.reflected_inertia(tr) == pytest.approx(tr.efficiency * tr.rotor_inertia * n * n, rel=1e-12)
+
+
 def test_inverse_is_exact():
     rng = np.random.default_rng(1)
     for tr in (TR3, TUS):

@@ -86,10 +86,10 @@ SETTINGS = {
                                     "reference arrives (else a sample waits for its reference)"),
     "reference_timeout": Setting(0.1, "real time: a reference older than this [s] is not used (safe command)",
                                  low=1e-3, high=10.0),
-    "actuator_mass": Setting([0.0], "USRT: the motor rotors' inertia reflected onto each cable [kg], 6 values, in "
-                             "the law's mass matrix (motors on the cables: tail_drivers.transmission."
-                             "reflected_inertia, graph.py sets it through the emulated hardware); [0.0]: none "
-                             "(the tension-commanded tail_plant)"),
+    "actuator_mass": Setting([0.0], "the motor rotors' inertia on the law's coordinates, in its mass matrix: "
+                             "USRT 6 values [kg] (per cable), R3RT 3 values [kg m^2] (per state coordinate) "
+                             "(tail_drivers.transmission.reflected_inertia; graph.py sets it through the emulated "
+                             "hardware); [0.0]: none (the tail_plant, driven by its inputs directly)"),
 }
 MISS_REPORT_PERIOD = 0.5   # s: a stream that keeps missing its deadline is reported at most this often
 
@@ -194,16 +194,18 @@ class InnerLoop(LifecycleNode):
     def _new_controller(self):
         if self.tail == "usrt":
             return UsrtController(self.model, self.control, self.actuator_mass)
-        return R3rtController(self.model, self.control)
+        return R3rtController(self.model, self.control, self.actuator_mass)
 
     def _actuator_mass(self):
-        """``actuator_mass`` checked: None for [0.0], else the USRT's 6 finite values >= 0 (ParameterError)."""
+        """``actuator_mass`` checked: None for [0.0], else the tail's 6 (USRT) or 3 (R3RT) finite values >= 0
+        (ParameterError)."""
         value = [float(v) for v in self.params.get("actuator_mass")]
         if value == [0.0]:
             return None
-        if self.tail != "usrt" or len(value) != 6 or not all(math.isfinite(v) and v >= 0 for v in value):
+        n, unit = (6, "kg") if self.tail == "usrt" else (3, "kg m^2")
+        if len(value) != n or not all(math.isfinite(v) and v >= 0 for v in value):
             raise ParameterError(f"node '{self.get_name()}': parameter 'actuator_mass' must be [0.0] or, for the "
-                                 f"usrt, 6 finite values >= 0 [kg]; got {value} for the {self.tail}")
+                                 f"{self.tail}, {n} finite values >= 0 [{unit}]; got {value}")
         return np.array(value)
 
     def _gains_changed(self, changed: dict) -> None:

@@ -45,7 +45,7 @@ from tail_dynamics import r3rt, usrt
 from tail_dynamics.params import ParameterError
 from tail_dynamics.usrt.base_loading import base_wrench_kernel
 
-from ..transmission import Transmission
+from ..transmission import Transmission, reflected_inertia
 from .escon import MODE_CURRENT, EsconBank, EsconParameters
 from .params import EmulatorParameters
 from .sensors import adc_counts, adc_voltage, encoder_counts, quantize
@@ -193,7 +193,7 @@ class R3rtTail(EmulatedTail):
     def __init__(self, model, tr, sensors: R3rtSensorParameters, params, rng):
         super().__init__(model, tr, sensors, params, rng)
         self.n_q = tr.ratio * tr.state_scale                       # motor angle per state coordinate
-        self.rotor = np.diag(tr.efficiency * self.n_q ** 2 * tr.rotor_inertia)
+        self.rotor = np.diag(reflected_inertia(tr))                 # eta n_q^2 J_r
         self._data = model.create_data()      # working memory of the model's fast paths
         # the stop must come before a pulley's half turn (6 beta_l = 180 deg): the single-turn MA3
         # encoders could not tell the bend beyond it
