@@ -36,7 +36,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
-import subprocess
 import sys
 import tempfile
 import threading
@@ -48,6 +47,7 @@ from tail_control.references import usrt_yaw_bending
 from tail_control.node_support.heap import freeze_long_lived
 
 from ..direct_loop import direct_loop
+from ..emulator import serve
 from ..hardware.config import load_driver_config
 from ..hardware.interface import TailHardware
 from ..hardware.links import SerialLink
@@ -61,17 +61,6 @@ PRIORITY = 50         # SCHED_FIFO priority of the emulator's stepping thread an
 REPS = 2
 BEND = math.radians(10.0)
 VARIANTS = ("library", "library_fifo", "node", "node_executor")
-
-
-def _emulator(link: Path, lockstep: bool, priority: int) -> subprocess.Popen:
-    cmd = [sys.executable, "-m", "tail_drivers.emulator.serve", "--tail", "usrt", "--link", str(link),
-           "--realtime-priority", str(priority)]
-    proc = subprocess.Popen(cmd + (["--lockstep"] if lockstep else []), stdout=subprocess.PIPE, text=True)
-    line = proc.stdout.readline()
-    if not link.exists():
-        proc.kill()
-        raise RuntimeError(f"emulator did not start: {line!r}")
-    return proc
 
 
 def _library(link: Path, lockstep: bool, seconds: float, priority: int):
@@ -165,7 +154,7 @@ def run() -> dict:
             for variant in VARIANTS:
                 priority = 0 if variant == "library" else PRIORITY
                 link = Path(tmp) / f"tty_{variant}_{rep}"
-                emulator = _emulator(link, False, priority)
+                emulator, _ = serve.start(link, priority=priority)
                 try:
                     if variant.startswith("library"):
                         records, _, policy = _library(link, False, REALTIME, priority)
@@ -178,7 +167,7 @@ def run() -> dict:
                     emulator.wait(10)
                 results[variant].append(figures(records))
         link = Path(tmp) / "tty_lockstep"
-        emulator = _emulator(link, True, 0)
+        emulator, _ = serve.start(link, lockstep=True)
         try:
             records, wall, _ = _library(link, True, LOCKSTEP, 0)
         finally:

@@ -35,8 +35,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import subprocess
-import sys
 import tempfile
 import time
 from collections import deque
@@ -46,6 +44,7 @@ import numpy as np
 
 from tail_control.node_support.heap import freeze_long_lived
 
+from ..emulator import serve
 from ..hardware.config import load_driver_config
 from ..hardware.interface import TailHardware
 from ..hardware.links import SerialLink
@@ -56,16 +55,6 @@ FLOOD_DURATION = 4.0  # s of the throughput run
 SEGMENTS = 4         # alternating slices per configuration
 IN_FLIGHT = 5        # set points of a slice still unanswered when it ends
 PRIORITY = 20        # SCHED_FIFO priority of the emulator and of the reading thread
-
-
-def _start_emulator(link: Path) -> tuple[subprocess.Popen, str]:
-    proc = subprocess.Popen([sys.executable, "-m", "tail_drivers.emulator.serve", "--tail", "usrt", "--link",
-                             str(link), "--realtime-priority", str(PRIORITY)], stdout=subprocess.PIPE, text=True)
-    line = proc.stdout.readline()          # printed once the kernels are warm and the pty exists
-    if not link.exists():
-        proc.kill()
-        raise RuntimeError(f"emulator did not start: {line!r}")
-    return proc, line.rsplit("scheduling ", 1)[-1].strip()
 
 
 @dataclasses.dataclass
@@ -132,7 +121,7 @@ def run() -> dict:
     reply, periodic, flood = _Tally(), _Tally(), _Tally()
     with tempfile.TemporaryDirectory() as tmp:
         link = Path(tmp) / "ttyTAIL"
-        emulator, emulator_policy = _start_emulator(link)   # before this thread's priority: not inherited
+        emulator, emulator_policy = serve.start(link, priority=PRIORITY)   # before this thread's priority
         freeze_long_lived()     # as the driver node does once configured (node_support.heap)
         try:
             with fifo_priority(PRIORITY) as policy:

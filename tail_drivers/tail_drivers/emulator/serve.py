@@ -5,13 +5,20 @@ Prints the pty path and the scheduling policy (``--realtime-priority``: SCHED_FI
 ``mcu_emulator`` does the same and adds /clock and the true base wrench; this entry point serves
 benchmarks and quick tests against the bare driver library.  A step that raises switches motor power
 off (the firmware's e-stop) and ends the process with its traceback and exit code 1.
+
+:func:`start` runs it as a child process that ends with its parent (Linux ``PR_SET_PDEATHSIG``): a
+benchmark killed by a signal that skips its ``finally`` (SIGTERM, SIGKILL) leaves no emulator stepping
+on behind it (one such orphan took 40 % of a core from every later benchmark of a session).
 """
 from __future__ import annotations
 
 import argparse
+import ctypes
 import signal
+import subprocess
 import sys
 import threading
+from pathlib import Path
 
 from tail_control.node_support.heap import freeze_long_lived
 
@@ -48,6 +55,28 @@ def main(argv=None) -> int:
     print(f"stopped after {mcu.steps} steps ({mcu.time:.3f} s emulated), lockstep timeouts "
           f"{mcu.lockstep_timeouts}", flush=True)
     return 0
+
+
+PR_SET_PDEATHSIG = 1     # linux/prctl.h
+
+
+def _end_with_parent() -> None:
+    """In the child before exec: SIGTERM when the parent ends (the emulator then stops as on Ctrl-C)."""
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def start(link: Path, tail: str = "usrt", priority: int = 0, lockstep: bool = False) -> tuple[subprocess.Popen, str]:
+    """This module's emulator as a child process serving ``link``, once its pty exists (kernels warm);
+    returns the process and the scheduling policy it printed.  RuntimeError with its output if it did not
+    start."""
+    cmd = [sys.executable, "-m", "tail_drivers.emulator.serve", "--tail", tail, "--link", str(link),
+           "--realtime-priority", str(priority), *(["--lockstep"] if lockstep else [])]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, preexec_fn=_end_with_parent)
+    line = proc.stdout.readline()          # printed once the kernels are warm and the pty exists
+    if not Path(link).exists():
+        proc.kill()
+        raise RuntimeError(f"emulator did not start: {line!r}")
+    return proc, line.rsplit("scheduling ", 1)[-1].strip()
 
 
 if __name__ == "__main__":
