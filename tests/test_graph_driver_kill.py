@@ -15,7 +15,7 @@ emulator's log:
 * the launcher's summary names the driver (killed, -9) as the failure; every other node stopped
   cleanly (exit code 0);
 * /diagnostics: the inner loop reports the joint states' missed deadline (ERROR) after the kill;
-* ControllerStatus ESTIMATE_INVALID after the last frame, and every command after it is the safe one
+* ControllerStatus ESTIMATE_INVALID after the kill, and every command after it is the safe one
   (USRT: every cable at T_min);
 * the emulated motors stop: the firmware powers off with a WATCHDOG fault, on the emulator's clock
   no later than the watchdog timeout (+ one device period) after the last set point it applied, and
@@ -128,7 +128,9 @@ def test_killed_driver_safe_command_and_watchdog(tmp_path):
     assert last_frame < t_kill                                   # the driver's frames end with it
     inner = [d for d in diagnostics(msgs, "inner_loop") if d[0] >= t_kill]
     assert any(level == 2 and "missed their deadline" in text for _, level, text, _ in inner), inner
-    after = [m for m in msgs["/tail/controller_status"] if ns(m.header.stamp) > last_frame]
+    # after the kill, not after the bag's last frame: a starved recorder may miss the last best-effort frames
+    # (fresh-clone CI), whose OK statuses (stamped with their frames) then come after the bag's last one
+    after = [m for m in msgs["/tail/controller_status"] if ns(m.header.stamp) > t_kill]
     assert after and all(m.status == 3 for m in after)             # STATUS_ESTIMATE_INVALID
     t_min = usrt.load_usrt().T_min
     received = decode(run, with_log_time=True)["/tail/actuator_command"]
