@@ -12,7 +12,9 @@ tripping.
 node configured): it collects what is already garbage, then moves every object still alive into the
 permanent generation (``gc.freeze``), which later passes never walk.  The collector stays on for what
 the loops allocate, and those passes only walk objects created since.  Calling it again (after a
-later configure) freezes what that step built.
+later configure) freezes what that step built.  A frozen object that is dropped later is still freed by
+reference counting; only reference cycles among frozen objects are never collected (what a cleanup and
+reconfigure drop of the old controller, once per transition, not per step).
 """
 from __future__ import annotations
 
