@@ -53,6 +53,32 @@ def test_fast_streams_best_effort_keep_last_one_with_deadline():
         qos.sensor(0.0)
 
 
+def test_lockstep_streams_reach_a_reader_matched_after_the_first_samples(context):
+    """Lockstep streams and references are transient local: a reader created after a writer published the
+    first samples still gets every one, in order (a volatile reader of the real-time profile gets none)."""
+    from sensor_msgs.msg import JointState
+    assert qos.sensor(0.002).durability == DurabilityPolicy.VOLATILE
+    for profile in (qos.sensor(0.002, lockstep=True), qos.command(0.002, lockstep=True), qos.REFERENCE, qos.CLOCK):
+        assert profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    node = rclpy.create_node(f"late_reader_{uuid.uuid4().hex[:8]}")
+    topic = f"/late_{uuid.uuid4().hex[:8]}"
+    try:
+        pub = node.create_publisher(JointState, topic, qos.sensor(0.002, lockstep=True))
+        for k in range(5):
+            msg = JointState()
+            msg.header.stamp.nanosec = k
+            pub.publish(msg)
+        got = []
+        node.create_subscription(JointState, topic, lambda m: got.append(m.header.stamp.nanosec),
+                                 qos.sensor(0.002, lockstep=True))
+        end = time.monotonic() + 10.0
+        while len(got) < 5 and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        assert got == [0, 1, 2, 3, 4]
+    finally:
+        node.destroy_node()
+
+
 def _node(overrides=()):
     node = Node("spec_node", parameter_overrides=list(overrides))
     params = NodeParameters(node)

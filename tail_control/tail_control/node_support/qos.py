@@ -5,7 +5,7 @@ use            reliability  history                durability  deadline
 =============  ===========  =====================  ==========  ==================================
 sensor         best effort  keep last 1            volatile    ``DEADLINE_PERIODS`` control periods
 command        best effort  keep last 1            volatile    ``DEADLINE_PERIODS`` control periods
-reference      reliable     keep last 2000         volatile    none
+reference      reliable     keep last 2000         transient   none
 status         reliable     keep last 2000         volatile    none
 description    reliable     keep last 1            transient   none (latched: late joiners get it)
 =============  ===========  =====================  ==========  ==================================
@@ -31,7 +31,11 @@ Lockstep (simulation on ``/clock``): every node waits for the previous one, so
 a dropped sample would stall the loop until the plant's timeout.  With
 ``lockstep=True`` the sensor and command profiles are reliable and keep the
 last ``LOCKSTEP_DEPTH`` (2000) samples (a reliable writer drops a sample a slow reader has not
-acknowledged once its history is full, and so does a reader's full queue), and carry no
+acknowledged once its history is full, and so does a reader's full queue), are transient local
+like the references and ``/clock`` (a reader whose match the writer completes only after the first
+samples still gets them: graph.py waits for the readers as the graph sees them, and in a loaded test
+run the inner loop once missed the t = 0 sample or reference, so the t = 0 step never ran and the
+emulator stepped on after its 30 s timeout), and carry no
 deadline: DDS deadlines run on the wall clock, while lockstep time is simulated (the plant
 reports its own step timeouts instead).  The depth is how far a reader off the control chain
 (the recorder, ``tail_markers``, the load-cell emulator on ``/emulator/base_wrench``) may fall
@@ -59,7 +63,7 @@ def _fast_stream(control_period: float, lockstep: bool, periods: int) -> QoSProf
         raise ValueError(f"control_period must be positive, got {control_period}")
     if lockstep:
         return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH,
-                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+                          reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                       durability=DurabilityPolicy.VOLATILE,
                       deadline=Duration(nanoseconds=round(periods * control_period * 1e9)))
@@ -76,8 +80,10 @@ def command(control_period: float, lockstep: bool = False, periods: int = DEADLI
 
 
 REFERENCE = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
-                       durability=DurabilityPolicy.VOLATILE)
-"""Tail references from the outer loop: reliable, keep last ``LOCKSTEP_DEPTH``."""
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+"""Tail references from the outer loop: reliable, keep last ``LOCKSTEP_DEPTH``, transient local (a late
+reader gets what it missed; in real time the inner loop keeps only the newest, and an old one is refused by
+its ``reference_timeout``)."""
 
 STATUS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=LOCKSTEP_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                     durability=DurabilityPolicy.VOLATILE)
