@@ -81,7 +81,7 @@ from tail_control.nodes.inner_loop import SETTINGS as INNER_LOOP_SETTINGS
 from tail_drivers.hardware.config import load_driver_config
 from tail_drivers.transmission import load_transmission, reflected_inertia
 
-from tail_dynamics import r3rt, usrt
+from tail_dynamics import usrt
 from tail_dynamics.r3rt import JOINTS_PER_SEGMENT
 
 DURATION = 3.0                 # wall seconds from the outer loop's start
@@ -195,7 +195,7 @@ def test_every_control_step_is_the_librarys_law_on_what_the_node_had(run):
     """The replay of the module doc: every real control step of the bag, through the library controller."""
     tail, _, msgs = run
     # graph.py gives the inner loop the rotors' inertia
-    mass = reflected_inertia(load_transmission(tail, **({"model": r3rt.load_r3rt()} if tail == "r3rt" else {})))
+    mass = reflected_inertia(load_transmission(tail))      # the R3RT's on the package's model, as graph.py's
     replay = replay_control_steps(tail, plain(msgs), PERIOD, INNER_LOOP_SETTINGS["reference_timeout"].default, mass)
     valid = replay.steps - replay.invalid   # a diverged, starved run reads out of the sensors' range (NaN) a while
     assert replay.whole >= 0.9 * valid, replay

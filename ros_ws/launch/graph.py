@@ -436,9 +436,7 @@ def main(argv=None) -> int:
     if args.source == "emulated" and not args.direct:
         # motors on the tail: the law's mass matrix carries their rotors (the direct loop does it itself)
         from tail_drivers.transmission import load_transmission, reflected_inertia
-        from tail_dynamics import r3rt
-        tr = load_transmission(args.tail, **({"model": r3rt.load_r3rt()} if args.tail == "r3rt" else {}))
-        extra.setdefault("inner_loop", {})["actuator_mass"] = reflected_inertia(tr).tolist()
+        extra.setdefault("inner_loop", {})["actuator_mass"] = reflected_inertia(load_transmission(args.tail)).tolist()
     for item in args.set:
         key, _, value = item.partition("=")
         node, _, param = key.partition(".")
