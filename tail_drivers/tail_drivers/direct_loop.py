@@ -13,8 +13,10 @@ is a missed deadline, answered with the safe command (``tail_control.control.saf
 estimate: USRT every cable at T_min, R3RT the gravity hold) and counted (real time;
 ``deadline_periods=None`` in lockstep, where wall time means nothing and the emulator waits for each
 answer).  A caller that publishes (estimate, status,
-command topics; references in) does so from the ``on_step`` callback or another thread
-(the ``direct_loop`` node, :mod:`.nodes.direct_loop`).
+command topics; references in) does so from the ``on_step`` callback, from ``on_idle`` (called before
+each wait for a frame: :class:`IdlePublisher` publishes there while no frame is waiting, so a sample
+that arrives meanwhile is answered first) or from another thread (the ``direct_loop`` node,
+:mod:`.nodes.direct_loop`).
 
 Decimation (:func:`tail_control.node_support.timing.acts_on`): a control period longer than the
 telemetry period acts on every n-th sample; the samples in between are answered with the last set
@@ -33,6 +35,7 @@ so another thread (a service: enable, e-stop) is never kept waiting longer than 
 """
 from __future__ import annotations
 
+import collections
 import contextlib
 import functools
 import threading
@@ -177,13 +180,18 @@ class DirectLoop:
                 hw.write(self._inputs_to_setpoints(u, hw.telemetry))
                 st.safe_commands += 1
 
-    def run(self, stop: threading.Event, on_step: Callable | None = None) -> None:
+    def run(self, stop: threading.Event, on_step: Callable | None = None,
+            on_idle: Callable | None = None) -> None:
         """Answer every sample until ``stop`` is set or the link goes down; ``on_step(loop, sample)``
-        after each control step."""
+        after each control step; ``on_idle(waiting)`` before each wait for a frame, ``waiting()``
+        telling whether one is there already (the link's ``wait(0)``)."""
         hw = self.hw
         window = None if self.deadline_periods is None else self.deadline_periods * self.control_period
         deadline = None if window is None else time.monotonic() + window
+        waiting = functools.partial(hw.link.wait, 0.0)
         while not stop.is_set():
+            if on_idle is not None:
+                on_idle(waiting)
             hw.link.wait(0.05 if deadline is None else max(0.0, min(deadline - time.monotonic(), 0.05)))
             with self.lock:
                 telemetry = hw.read()
@@ -199,6 +207,37 @@ class DirectLoop:
                 deadline = now + window
             if not up:
                 return
+
+
+class IdlePublisher:
+    """Publishing in a :class:`DirectLoop`'s idle time (its ``on_idle``): samples are queued by
+    :meth:`add` (from ``on_step``) and ``publish(sample)`` is called for each, oldest first, while
+    ``waiting()`` says no frame is there, so a sample that arrived meanwhile is answered before the
+    rest is published; none is dropped: with more than ``max_queued`` queued (a loop kept busy) the
+    oldest is published at once, and :meth:`drain` publishes what is left (the loop has ended)."""
+
+    def __init__(self, publish: Callable, max_queued: int = 4):
+        if max_queued < 0:
+            raise ValueError(f"IdlePublisher: max_queued must be >= 0, got {max_queued}")
+        self.publish, self.max_queued = publish, int(max_queued)
+        self._queue = collections.deque()
+
+    def __len__(self) -> int:
+        return len(self._queue)
+
+    def add(self, sample) -> None:
+        self._queue.append(sample)
+        while len(self._queue) > self.max_queued:
+            self.publish(self._queue.popleft())
+
+    def __call__(self, waiting: Callable[[], bool]) -> None:
+        q = self._queue
+        while q and not waiting():
+            self.publish(q.popleft())
+
+    def drain(self) -> None:
+        while self._queue:
+            self.publish(self._queue.popleft())
 
 
 class ReferenceFeed:

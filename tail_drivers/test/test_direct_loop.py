@@ -188,3 +188,66 @@ def test_missed_deadline_sends_the_safe_command_at_tmin():
         np.testing.assert_allclose(values, safe)
     # one miss per deadline window (3 ms), not per wake-up: at most 0.5 s / 3 ms of them in the 0.5 s run
     assert st.deadline_misses <= 0.5 / 3e-3 + 1 and hw.link.waits > st.deadline_misses
+
+
+def test_idle_publisher_keeps_order_loses_nothing_and_waits_for_idle_time():
+    from tail_drivers.direct_loop import IdlePublisher
+
+    out = []
+    pub = IdlePublisher(out.append, max_queued=4)
+    for k in range(3):
+        pub.add(k)
+    pub(lambda: True)                        # a frame waits: nothing published
+    assert out == [] and len(pub) == 3
+    answers = iter([False, False, True])     # idle for two messages, then a frame arrives
+    pub(lambda: next(answers))
+    assert out == [0, 1] and len(pub) == 1
+    for k in range(3, 9):                    # a loop kept busy: beyond 4 queued the oldest goes at once
+        pub.add(k)
+    assert out == [0, 1, 2, 3, 4] and len(pub) == 4
+    pub.drain()
+    assert out == list(range(9)) and len(pub) == 0
+    with pytest.raises(ValueError, match="max_queued"):
+        IdlePublisher(out.append, max_queued=-1)
+
+
+class _BackToBackHardware(_SilentHardware):
+    """A powered device whose next sample (1 ms later in device time) arrives as soon as the previous
+    one was answered, ``n`` of them; its link's ``wait`` tells whether a sample waits."""
+
+    def __init__(self, telemetry, config, n, events):
+        super().__init__(telemetry, config)
+        self.link, self.n, self.events, self.sent = self, n, events, 1
+
+    def wait(self, timeout):
+        if not self._fresh:
+            time.sleep(min(timeout, 1e-3))
+        return self._fresh
+
+    def write(self, values, generation=None):
+        self.events.append(("write", self.telemetry.device_time_us))
+        if self.sent < self.n:
+            self.telemetry = dataclasses.replace(self.telemetry, device_time_us=self.telemetry.device_time_us + 1000)
+            self.sent, self._fresh = self.sent + 1, True
+        return True
+
+
+def test_a_sample_arriving_before_the_last_ones_are_published_is_answered_first():
+    """``on_idle`` runs before each wait with the link's ``wait(0)``: the IdlePublisher publishes only
+    while no sample waits, so samples that come back to back are all answered, then all published."""
+    from tail_drivers.direct_loop import IdlePublisher
+
+    events = []
+    hw = _BackToBackHardware(_usrt_telemetry(), load_driver_config("usrt"), 3, events)
+    loop = direct_loop(hw, usrt_yaw_bending(BEND, T0, T_MOVE), control_period=1e-3, deadline_periods=None)
+    outbox = IdlePublisher(lambda sample: events.append(("publish", sample.stamp_ns // 1000)))
+    stop = threading.Event()
+
+    def on_step(lp, sample):
+        outbox.add(sample)
+        if lp.stats.steps == 3:
+            stop.set()
+    loop.run(stop, on_step, outbox)
+    outbox.drain()                            # as the node does when its loop ends
+    assert events == [("write", 0), ("write", 1000), ("write", 2000),
+                      ("publish", 0), ("publish", 1000), ("publish", 2000)]

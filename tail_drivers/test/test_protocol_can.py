@@ -149,3 +149,20 @@ def test_firmware_core_over_python_can_virtual_bus():
         faults = [m for m in pc_receive() if isinstance(m, p.FaultReport)]
         assert [f.new_fault for f in faults] == [p.Fault.WATCHDOG] and not mcu.power
         assert pc_rx.counters.dropped == 0 and mcu_rx.counters.dropped == 0
+
+
+def test_can_link_wait_answers_whether_a_frame_waits_and_keeps_it():
+    from tail_drivers.hardware.links import CanLink
+    channel, node = "tail_drivers_test_can_wait", 3
+    link = CanLink("virtual", channel, node)
+    assert link.wait(0.0) is False                  # closed
+    link.open()
+    with can.Bus(interface="virtual", channel=channel) as device:
+        assert link.wait(0.02) is False
+        for m in CanEncoder(node).encode(p.HelloRequest()):
+            device.send(m)
+        assert link.wait(1.0) is True
+        assert link.wait(0.0) is True               # the kept frame still waits
+        assert [f.message for f in link.receive()] == [p.HelloRequest()]
+        assert link.wait(0.0) is False
+    link.close()

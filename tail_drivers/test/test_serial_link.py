@@ -52,3 +52,20 @@ def test_a_port_that_stops_taking_bytes_is_lost_within_the_write_timeout(tmp_pat
         assert 1000 < sent * frame < 10**6     # the kernel buffered a few kB first (not one frame, not all)
         assert 0.05 <= waited < 1.0            # the last send waited its timeout, then gave up
         assert not link.is_open                # closed: the interface counts the loss and reconnects
+
+
+def test_wait_answers_whether_bytes_wait(tmp_path):
+    """``wait(0)`` is the direct loop's "is a frame there now?" (publishing only in its idle time)."""
+    with PseudoTerminal(tmp_path / "tty") as pty:
+        link = SerialLink(pty.device_path)
+        assert link.wait(0.0) is False              # closed: nothing to read
+        link.open()
+        started = time.monotonic()
+        assert link.wait(0.05) is False
+        assert time.monotonic() - started >= 0.04   # waited its timeout
+        pty.write(p.FrameEncoder().encode(p.HelloRequest()))
+        assert link.wait(1.0) is True
+        assert link.wait(0.0) is True               # still unread
+        assert [f.message for f in link.receive()] == [p.HelloRequest()]
+        assert link.wait(0.0) is False
+        link.close()

@@ -12,9 +12,10 @@ speed swings from one run to the next), 3 s of wall time each:
 * ``library``: :class:`DirectLoop` on this process's main thread, normal scheduling (emulator too);
 * ``library_fifo``: the same, emulator and loop thread under SCHED_FIFO;
 * ``node`` / ``node_executor``: the ``direct_loop`` lifecycle node (its hardware thread under
-  SCHED_FIFO, GIL switch interval 0.2 ms, an executor spinning the ROS side, references put in
-  every 2 ms), publishing each sample's four messages from the loop's thread (``publish_from:
-  loop``) or handing them to the executor's thread (``executor``); no subscriber reads them.
+  SCHED_FIFO, its default GIL switch interval, an executor spinning the ROS side, references put in
+  every 2 ms), publishing each sample's four messages from the loop's thread in its idle time
+  (``publish_from: loop``) or handing them to the executor's thread (``executor``); no subscriber
+  reads them.
 
 Figures per variant (the last ``REALTIME - SKIP`` seconds; the medians over the repetitions):
 
@@ -87,7 +88,7 @@ def _library(link: Path, lockstep: bool, seconds: float, priority: int):
     return loop.stats.records, wall, policy
 
 
-def _node(link: Path, seconds: float, priority: int, publish_from: str, switch: float = 2e-4):
+def _node(link: Path, seconds: float, priority: int, publish_from: str):
     """The direct_loop node on an executor thread of its own context; (records, wall seconds)."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
@@ -96,13 +97,13 @@ def _node(link: Path, seconds: float, priority: int, publish_from: str, switch: 
 
     from ..nodes.direct_loop import DirectLoopNode
 
+    switch = sys.getswitchinterval()     # the node sets its own (gil_switch_interval), process-wide
     context = rclpy.Context()
     rclpy.init(context=context)
     node = DirectLoopNode(context=context, parameter_overrides=[
         Parameter("tail", value="usrt"), Parameter("port", value=str(link)), Parameter("control_period", value=PERIOD),
         Parameter("realtime_priority", value=priority), Parameter("publish_from", value=publish_from),
-        Parameter("link_timeout", value=2.0), Parameter("watchdog_timeout", value=2.0),
-        Parameter("gil_switch_interval", value=switch)])
+        Parameter("link_timeout", value=2.0), Parameter("watchdog_timeout", value=2.0)])
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     spin = threading.Thread(target=executor.spin, daemon=True)
@@ -126,7 +127,7 @@ def _node(link: Path, seconds: float, priority: int, publish_from: str, switch: 
         node.destroy_node()
         rclpy.try_shutdown(context=context)
         spin.join(5.0)
-        sys.setswitchinterval(5e-3)      # Python's default again
+        sys.setswitchinterval(switch)
     return records, wall
 
 

@@ -117,18 +117,19 @@ class SerialLink:
         """File descriptor to wait on (select), or None when closed."""
         return self._serial.fileno() if self._serial is not None else None
 
-    def wait(self, timeout: float) -> None:
-        """Block until bytes may be read or ``timeout`` [s] passed (never raises)."""
+    def wait(self, timeout: float) -> bool:
+        """Block until bytes may be read or ``timeout`` [s] passed (never raises); True when bytes
+        wait (``wait(0)``: is anything there now?)."""
         import select
         import time
         fd = self.fileno()
         if fd is None:
             time.sleep(timeout)
-            return
+            return False
         try:
-            select.select([fd], [], [], timeout)
+            return bool(select.select([fd], [], [], timeout)[0])
         except (OSError, ValueError):      # closed meanwhile
-            pass
+            return False
 
 
 class CanLink:
@@ -213,15 +214,19 @@ class CanLink:
             self.close()
             raise LinkError(f"CAN receive on {self.port} failed: {exc}") from exc
 
-    def wait(self, timeout: float) -> None:
-        """Block until a CAN frame arrives (kept for :meth:`receive`) or ``timeout`` [s] passed."""
+    def wait(self, timeout: float) -> bool:
+        """Block until a CAN frame arrives (kept for :meth:`receive`) or ``timeout`` [s] passed; True
+        when a frame waits (at once if one is kept already)."""
         import time
+        if self._held:
+            return True
         if self._bus is None:
             time.sleep(timeout)
-            return
+            return False
         try:
             m = self._bus.recv(timeout=timeout)
         except Exception:  # noqa: BLE001 -- receive() reports the failure
-            return
+            return False
         if m is not None:
             self._held.append(m)
+        return m is not None

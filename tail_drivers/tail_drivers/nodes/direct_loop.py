@@ -31,13 +31,14 @@ exactly that stamp, so the run is deterministic.  In real time a sample is stamp
 clock when it was read, the newest reference is advanced to it, and a sample missing for
 ``deadline_periods`` control periods is answered with the safe command (counted, ERROR on /diagnostics).
 
-Publishing (``publish_from``): ``loop`` builds and publishes the messages on the loop's thread after the
-set point went out; ``executor`` hands each sample to the executor's thread (a guard condition), which
-publishes it.  The benchmark ``direct`` measures both (tail_drivers/doc/direct_loop.md).
+Publishing (``publish_from``): ``loop`` builds and publishes the messages on the loop's thread in its idle
+time, after the set point went out and while no frame waits (:class:`~tail_drivers.direct_loop.IdlePublisher`:
+a sample that arrives meanwhile is answered first; none is dropped); ``executor`` hands each sample to the
+executor's thread (a guard condition), which publishes it.  The benchmark ``direct`` measures both
+(tail_drivers/doc/direct_loop.md).
 """
 from __future__ import annotations
 
-import collections
 import sys
 import threading
 
@@ -70,7 +71,7 @@ from tail_control.nodes.common import (
 
 from tail_msgs.msg import ActuatorCommand, ControllerStatus, TailReference
 
-from ..direct_loop import DirectLoop, ReferenceFeed, loop_parts
+from ..direct_loop import DirectLoop, IdlePublisher, ReferenceFeed, loop_parts
 from ..hardware.interface import HardwareError, HardwareState, TailHardware
 from ..realtime import set_fifo_priority
 from .hardware_node import (
@@ -91,11 +92,14 @@ SETTINGS = {
                                  low=1e-3, high=10.0),
     "safe_until_reference": Setting(False, "lockstep: answer samples with the safe command until a first "
                                     "reference arrives (else a sample waits for its reference)"),
-    "publish_from": Setting("loop", "thread that publishes each sample's messages", choices=("loop", "executor")),
+    "publish_from": Setting("loop", "thread that publishes each sample's messages (loop: in its idle time)",
+                            choices=("loop", "executor")),
     "publish_raw": Setting(True, "also publish the raw frames on /tail/sensors/raw"),
-    "gil_switch_interval": Setting(2e-4, "the interpreter's thread switch interval [s] (sys.setswitchinterval, "
-                                   "process-wide): about the longest the loop's thread waits for the GIL held by "
-                                   "the executor's thread (Python's default: 5 ms)", low=1e-6, high=0.1),
+    "gil_switch_interval": Setting(5e-3, "the interpreter's thread switch interval [s] (sys.setswitchinterval, "
+                                   "process-wide): how long a thread holds the GIL another one waits for; shorter "
+                                   "makes the loop's thread drop it mid-step (5 ms, Python's default, measured best "
+                                   "publishing from the loop; 0.2 ms publishing from the executor: "
+                                   "doc/direct_loop.md)", low=1e-6, high=0.1),
 }
 
 
@@ -129,7 +133,7 @@ class DirectLoopNode(LifecycleNode):
         self._thread = None
         self._entities = []
         self._publishers = []
-        self._queue = collections.deque()
+        self._outbox: IdlePublisher | None = None     # samples waiting to be published (configure)
         self.counts = dict.fromkeys(NAME_OF_STATUS.values(), 0)
         self._reported = (0, 0)                 # deadline misses and fallbacks at the last report
         self._guard = None
@@ -168,7 +172,10 @@ class DirectLoopNode(LifecycleNode):
                                                    clock=Clock(clock_type=ClockType.STEADY_TIME))),
             *((self.destroy_service, srv) for srv in hardware_services(self, lambda: self.hw, self._lock)),
         ]
-        self._guard = self.create_guard_condition(self._drain) if g("publish_from") == "executor" else None
+        executor = g("publish_from") == "executor"
+        # loop: at most 4 samples (4 control periods) wait for the loop's idle time; executor: its thread takes all
+        self._outbox = IdlePublisher(self._publish, sys.maxsize if executor else 4)
+        self._guard = self.create_guard_condition(self._outbox.drain) if executor else None
         if self._guard is not None:
             self._entities.append((self.destroy_guard_condition, self._guard))
         self._reconnect = Reconnect(g("reconnect_period"))
@@ -223,8 +230,8 @@ class DirectLoopNode(LifecycleNode):
         if self._thread is not None:
             self._thread.join(2.0)
             self._thread = None
-        if self._queue:
-            self._drain()
+        if self._outbox is not None:
+            self._outbox.drain()
         for destroy, entity in self._entities:
             destroy(entity)
         self._entities = []
@@ -260,8 +267,10 @@ class DirectLoopNode(LifecycleNode):
                                        stamp=self._stamp, lockstep=self.lockstep, lock=self._lock,
                                        record=self.record)
                 try:
-                    self.loop.run(self._halt, self._on_step)
+                    self.loop.run(self._halt, self._on_step, None if self._guard is not None else self._outbox)
                 finally:
+                    if self._guard is None:
+                        self._outbox.drain()       # the last samples, before deactivate powers off
                     self._idle.set()
                 continue
             self._idle.set()
@@ -270,15 +279,9 @@ class DirectLoopNode(LifecycleNode):
     def _on_step(self, loop: DirectLoop, sample) -> None:
         if sample.output is not None:
             self.counts[NAME_OF_STATUS[sample.output.status]] += 1
+        self._outbox.add(sample)
         if self._guard is not None:
-            self._queue.append(sample)
             self._guard.trigger()
-        else:
-            self._publish(sample)
-
-    def _drain(self) -> None:
-        while self._queue:
-            self._publish(self._queue.popleft())
 
     def _publish(self, sample) -> None:
         stamp = cv.ns_to_stamp(sample.stamp_ns)
