@@ -82,6 +82,29 @@ def plain(msgs: dict) -> dict:
     return {t: [m for _, m in v] for t, v in msgs.items()}
 
 
+def run_processes(run: Path) -> dict[str, int]:
+    """{executable name: pid} of the node processes of the launched run ``run`` (their command lines name
+    its parameter folder: "python .../lib/<pkg>/<exe> --ros-args ... <run>/params/<exe>.yaml")."""
+    found = {}
+    for d in Path("/proc").iterdir():
+        try:
+            cmd = (d / "cmdline").read_bytes().split(b"\0") if d.name.isdigit() else []
+        except OSError:
+            continue
+        exe = [c for c in cmd[:2] if b"/lib/" in c]
+        if exe and any(str(run).encode() in c for c in cmd):
+            found[Path(exe[0].decode()).name] = int(d.name)
+    return found
+
+
+def process_ended(pid: int) -> bool:
+    """The process has exited (gone, or a zombie nobody reaped yet)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except FileNotFoundError:
+        return True
+
+
 def ns(stamp) -> int:
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 

@@ -29,12 +29,11 @@ import re
 import signal
 import subprocess
 import time
-from pathlib import Path
 
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from emulated_runs import EMULATED_NODES, LAUNCH, decode, diagnostics, graph_env, ns
+from emulated_runs import EMULATED_NODES, LAUNCH, decode, diagnostics, graph_env, ns, run_processes
 from tail_control.node_support import qos
 
 from tail_dynamics import usrt
@@ -46,21 +45,6 @@ from tail_dynamics import usrt
 WATCHDOG = 0.5
 DEVICE_PERIOD = 0.001  # [s]
 WAIT = 240.0          # [s] upper limit of every wait (conditions, not durations)
-
-
-def _pid_of(run: Path, exe: str) -> int:
-    """The pid of this run's node process ``exe`` (its command line names the run's parameter folder)."""
-    for d in Path("/proc").iterdir():
-        if not d.name.isdigit():
-            continue
-        try:
-            cmd = (d / "cmdline").read_bytes().split(b"\0")
-        except OSError:
-            continue
-        # a console script runs as "python .../lib/<pkg>/<exe> --ros-args ... <run>/params/<exe>.yaml"
-        if any(c.endswith(b"/" + exe.encode()) for c in cmd[:2]) and any(str(run).encode() in c for c in cmd):
-            return int(d.name)
-    raise AssertionError(f"no {exe} process of {run}")
 
 
 def _wait(what: str, ready, node=None) -> None:
@@ -104,7 +88,7 @@ def test_killed_driver_safe_command_and_watchdog(tmp_path):
               or launcher.poll() is not None)
         assert launcher.poll() is None, (tmp_path / "launcher.log").read_text()
         _wait("motor power on and control steps", lambda: seen["power_on"] and seen["steps"] >= 20, node)
-        driver = _pid_of(run, "teensy_driver")
+        driver = run_processes(run)["teensy_driver"]
         os.killpg(launcher.pid, signal.SIGSTOP)          # hold the launcher: it would stop the graph at once
         os.kill(driver, signal.SIGKILL)
         killed = True

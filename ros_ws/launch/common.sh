@@ -14,5 +14,5 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 
 launch_graph() {
-  python "$LAUNCH_DIR/graph.py" "$@"
+  exec python "$LAUNCH_DIR/graph.py" "$@"     # the script's process is the launcher: its signals reach graph.py
 }

@@ -10,10 +10,13 @@ wait until every node is discovered; bring the lifecycle nodes up
 (configure + activate through their ``change_state`` services, the plant /
 hardware last, once the recorder reads every topic of the graph); run until
 the plant's ``duration`` ends the scenario (it exits with 0), ``--wall-limit``
-passes, or Ctrl-C / SIGTERM; stop every node with SIGTERM (control first, so
+passes, or Ctrl-C / SIGTERM / SIGHUP (a closed terminal; during bring-up too); stop every node with
+SIGTERM (control first, so
 the safe command goes out while the plant or driver still listens; recorder
 last); write ``summary.json``.  Exit code 0 when every node ran and stopped
-cleanly, 1 otherwise, with the tail of the failing node's log.
+cleanly, 1 otherwise, with the tail of the failing node's log.  Every node runs in a session of its own
+(Ctrl-C reaches this launcher only) and gets SIGTERM should the launcher itself end without stopping
+it (SIGKILL, a crash: ``tail_control.node_support.lifetime``), so no node outlives its launcher.
 """
 from __future__ import annotations
 
@@ -155,11 +158,14 @@ class Graph:
         (self.run / "logs").mkdir(parents=True, exist_ok=True)
         (self.run / "params").mkdir(parents=True, exist_ok=True)
         self.procs: dict[str, subprocess.Popen] = {}
+        self.stop_signal: list[int] = []        # signals received (handlers installed by main)
         self.exit_cpu: dict[str, float] = {}    # CPU seconds of the nodes that have ended (their rusage)
         self.logs: dict[str, Path] = {}
         self.stopping = False
         self.ended_by = None
         self.finish_by = None   # lockstep emulated: wall deadline for the last step's messages
+        from tail_control.node_support.lifetime import end_with_parent
+        self._end_with_launcher = end_with_parent()
 
     def start(self, name: str, files, exe_args=()) -> None:
         pkg, exe = COMPOSED if name == "composed" else {**NODES, **EMULATED, **DIRECT, **LEGGED}[name][:2]
@@ -174,7 +180,8 @@ class Graph:
             out.write(" ".join(cmd) + "\n")
             out.flush()
             self.procs[name] = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, cwd=self.run,
-                                                stdin=subprocess.DEVNULL, start_new_session=True)
+                                                stdin=subprocess.DEVNULL, start_new_session=True,
+                                                preexec_fn=self._end_with_launcher)
 
     def poll(self, name: str):
         """The node's exit code, or None while it runs; an ended node is reaped with its CPU time."""
@@ -205,6 +212,8 @@ class Graph:
         end = time.monotonic() + timeout
         while not ready():
             self.check_alive()
+            if self.stop_signal:
+                raise GraphError(f"stopped by {signal.Signals(self.stop_signal[0]).name} while waiting for {what}")
             if time.monotonic() > end:
                 raise GraphError(f"timed out after {timeout:.0f} s waiting for {what}")
             if helper is not None:
@@ -444,8 +453,8 @@ def main(argv=None) -> int:
     if not args.out:
         args.out = str(ROOT / "out" / f"{args.name}_{time.strftime('%Y%m%d_%H%M%S', time.gmtime())}")
     graph = Graph(args)
-    stop_signal = []
-    for s in (signal.SIGINT, signal.SIGTERM):
+    stop_signal = graph.stop_signal
+    for s in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, lambda signum, _: stop_signal.append(signum))
     base = [WS / "launch" / "params" / f"{args.tail}.yaml", *map(Path, args.params)]
     failure, t_start, cpu_run = None, time.monotonic(), {}

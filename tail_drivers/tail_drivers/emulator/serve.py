@@ -6,14 +6,14 @@ Prints the pty path and the scheduling policy (``--realtime-priority``: SCHED_FI
 benchmarks and quick tests against the bare driver library.  A step that raises switches motor power
 off (the firmware's e-stop) and ends the process with its traceback and exit code 1.
 
-:func:`start` runs it as a child process that ends with its parent (Linux ``PR_SET_PDEATHSIG``): a
+:func:`start` runs it as a child process that ends with its parent
+(:func:`tail_control.node_support.lifetime.end_with_parent`): a
 benchmark killed by a signal that skips its ``finally`` (SIGTERM, SIGKILL) leaves no emulator stepping
 on behind it (one such orphan took 40 % of a core from every later benchmark of a session).
 """
 from __future__ import annotations
 
 import argparse
-import ctypes
 import signal
 import subprocess
 import sys
@@ -21,6 +21,7 @@ import threading
 from pathlib import Path
 
 from tail_control.node_support.heap import freeze_long_lived
+from tail_control.node_support.lifetime import end_with_parent
 
 from ..realtime import MAX_PRIORITY, set_fifo_priority
 
@@ -57,21 +58,13 @@ def main(argv=None) -> int:
     return 0
 
 
-PR_SET_PDEATHSIG = 1     # linux/prctl.h
-
-
-def _end_with_parent() -> None:
-    """In the child before exec: SIGTERM when the parent ends (the emulator then stops as on Ctrl-C)."""
-    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-
-
 def start(link: Path, tail: str = "usrt", priority: int = 0, lockstep: bool = False) -> tuple[subprocess.Popen, str]:
     """This module's emulator as a child process serving ``link``, once its pty exists (kernels warm);
     returns the process and the scheduling policy it printed.  RuntimeError with its output if it did not
     start."""
     cmd = [sys.executable, "-m", "tail_drivers.emulator.serve", "--tail", tail, "--link", str(link),
            "--realtime-priority", str(priority), *(["--lockstep"] if lockstep else [])]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, preexec_fn=_end_with_parent)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, preexec_fn=end_with_parent())
     line = proc.stdout.readline()          # printed once the kernels are warm and the pty exists
     if not Path(link).exists():
         proc.kill()
