@@ -12,10 +12,10 @@ speed swings from one run to the next), 3 s of wall time each:
 * ``library``: :class:`DirectLoop` on this process's main thread, normal scheduling (emulator too);
 * ``library_fifo``: the same, emulator and loop thread under SCHED_FIFO;
 * ``node`` / ``node_executor``: the ``direct_loop`` lifecycle node (its hardware thread under
-  SCHED_FIFO, its default GIL switch interval, an executor spinning the ROS side, references put in
-  every 2 ms), publishing each sample's four messages from the loop's thread in its idle time
-  (``publish_from: loop``) or handing them to the executor's thread (``executor``); no subscriber
-  reads them.
+  SCHED_FIFO, an executor spinning the ROS side, references put in every 2 ms), publishing each
+  sample's four messages from the loop's thread in its idle time (``publish_from: loop``, the node's
+  default GIL switch interval) or handing them to the executor's thread (``executor``, with the
+  ``EXECUTOR_SWITCH`` interval that doc/direct_loop.md gives for it); no subscriber reads them.
 
 Figures per variant (the last ``REALTIME - SKIP`` seconds; the medians over the repetitions):
 
@@ -59,6 +59,7 @@ REALTIME = 3.0        # s of wall time
 LOCKSTEP = 2.2        # s of simulated time
 SKIP = 0.3            # s of start-up left out
 PRIORITY = 50         # SCHED_FIFO priority of the emulator's stepping thread and of the loop thread
+EXECUTOR_SWITCH = 2e-4  # [s] gil_switch_interval publishing from the executor (doc/direct_loop.md, GIL hand-offs)
 REPS = 2
 BEND = math.radians(10.0)
 VARIANTS = ("library", "library_fifo", "node", "node_executor")
@@ -103,7 +104,8 @@ def _node(link: Path, seconds: float, priority: int, publish_from: str):
     node = DirectLoopNode(context=context, parameter_overrides=[
         Parameter("tail", value="usrt"), Parameter("port", value=str(link)), Parameter("control_period", value=PERIOD),
         Parameter("realtime_priority", value=priority), Parameter("publish_from", value=publish_from),
-        Parameter("link_timeout", value=2.0), Parameter("watchdog_timeout", value=2.0)])
+        Parameter("link_timeout", value=2.0), Parameter("watchdog_timeout", value=2.0),
+        *([Parameter("gil_switch_interval", value=EXECUTOR_SWITCH)] if publish_from == "executor" else [])])
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     spin = threading.Thread(target=executor.spin, daemon=True)
