@@ -303,3 +303,33 @@ def test_remote_bringup_asks_again_after_a_lost_request_or_answer(tmp_path, cont
     assert made["change_state"].sent == 2 and not made["change_state"].plan
     assert made[GetState].sent >= 4 and not made[GetState].plan
     assert 3 * ASK_AGAIN_AFTER <= took < 3 * ASK_AGAIN_AFTER + 15.0
+
+
+def test_stop_spinning_ends_a_spinning_thread_before_destroying_its_nodes(monkeypatch):
+    """A node spun on a thread of its own with a busy timer and a subscription: stop_spinning shuts the
+    executor down, the thread ends, then the nodes and the context go; nothing raises on the thread."""
+    import threading
+
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Empty
+    from tail_control.node_support import stop_spinning
+
+    raised = []
+    monkeypatch.setattr(threading, "excepthook", lambda args: raised.append(args.exc_value))
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    node = Node(f"spun_{uuid.uuid4().hex[:8]}", context=ctx)
+    pub = node.create_publisher(Empty, "/spun", 10)
+    ticks = []
+    node.create_timer(0.001, lambda: (ticks.append(1), pub.publish(Empty())))
+    node.create_subscription(Empty, "/spun", lambda _: None, 10)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    spin = threading.Thread(target=executor.spin)
+    spin.start()
+    end = time.monotonic() + 30.0
+    while len(ticks) < 20 and time.monotonic() < end:
+        time.sleep(0.01)
+    assert len(ticks) >= 20                              # spinning: the timer ran
+    stop_spinning(executor, spin, [node], ctx)
+    assert not spin.is_alive() and not ctx.ok() and raised == []

@@ -6,9 +6,8 @@ import threading
 import time
 from contextlib import contextmanager
 
-import rclpy
 from rclpy.executors import MultiThreadedExecutor
-from tail_control.node_support import bring_down
+from tail_control.node_support import bring_down, stop_spinning
 
 
 def private_domain() -> int:
@@ -63,8 +62,4 @@ def composed(emulator, driver, *others):
     finally:
         bring_down(driver)
         emulator.safe_stop()
-        executor.shutdown()
-        for n in nodes:
-            n.destroy_node()
-        rclpy.try_shutdown()
-        spin.join(5.0)
+        stop_spinning(executor, spin, nodes)

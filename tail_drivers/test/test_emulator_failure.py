@@ -19,7 +19,7 @@ import serial
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from tail_control.node_support import EXIT_ERROR, qos
+from tail_control.node_support import EXIT_ERROR, qos, stop_spinning
 from tail_drivers.hardware.config import load_driver_config
 
 from node_graph import power_on, private_domain, until
@@ -81,10 +81,7 @@ def _run_failing(which: str, tmp_path: Path, node_name: str, params: list[str], 
         if proc.poll() is None:
             proc.kill()
             proc.wait()
-        executor.shutdown()
-        probe.destroy_node()
-        rclpy.try_shutdown()
-        spin.join(5.0)
+        stop_spinning(executor, spin, [probe])
 
 
 def test_mcu_emulator_whose_plant_fails_powers_off_reports_and_exits_non_zero(tmp_path):

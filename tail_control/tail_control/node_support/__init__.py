@@ -27,6 +27,7 @@ from .runner import (
     make_executor,
     request_stop,
     run,
+    stop_spinning,
 )
 
 LIFECYCLE_SETTINGS = {
@@ -56,4 +57,5 @@ __all__ = [
     "si_unit",
     "spec_descriptor",
     "state_of",
+    "stop_spinning",
 ]

@@ -92,6 +92,18 @@ def request_stop() -> None:
             wake()
 
 
+def stop_spinning(executor, thread: threading.Thread, nodes, context=None, timeout: float = 5.0) -> None:
+    """End an executor that spins on a thread of its own (a test's or a benchmark's, not :func:`run`'s):
+    shut it down, join ``thread``, then destroy ``nodes`` and shut ``context`` down (rclpy's default
+    context if None).  In this order: a node destroyed while the thread still spins makes its next
+    ``spin_once`` raise InvalidHandle (``cannot use Destroyable``) on that thread."""
+    executor.shutdown()
+    thread.join(timeout)
+    for node in nodes:
+        node.destroy_node()
+    rclpy.try_shutdown(context=context)
+
+
 def make_executor(kind: str):
     """``single``, ``multi`` or ``events`` executor."""
     if kind == "single":

@@ -94,7 +94,7 @@ def _node(link: Path, seconds: float, priority: int, publish_from: str):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from tail_control.node_support import bring_down, bring_up
+    from tail_control.node_support import bring_down, bring_up, stop_spinning
 
     from ..nodes.direct_loop import DirectLoopNode
 
@@ -125,10 +125,7 @@ def _node(link: Path, seconds: float, priority: int, publish_from: str):
         records = list(node.loop.stats.records)
         bring_down(node)
     finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
-        spin.join(5.0)
+        stop_spinning(executor, spin, [node], context)
         sys.setswitchinterval(switch)
     return records, wall
 
