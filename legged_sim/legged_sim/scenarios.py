@@ -20,7 +20,8 @@ from tail_control.behaviours.roll_stabilization import (
     RollStabilizationParameters,
     RollStabilizer,
 )
-from tail_control.config import load_control_parameters
+from tail_control.closed_loop import r3rt_sensing
+from tail_control.config import load_control_parameters, load_sensor_parameters
 from tail_control.control.common import Reference
 from tail_control.control.r3rt import R3rtController
 from tail_control.control.usrt import UsrtController
@@ -161,12 +162,37 @@ def proxy_wrench(tail: str, q) -> np.ndarray:
     return np.concatenate([usrt.R_LC_T.T @ w[:3], usrt.R_LC_T.T @ w[3:]])
 
 
-def r3rt_tail(reference, q0, plant_model=None, controller_model=None, gains=1.0):
-    """R3RT tail source: plant model (default Table 6.1) under R3rtController (control.yaml)."""
+#: How the R3RT controller of :func:`r3rt_tail` sees the tail: the true state, or the sensor model
+#: (quantized encoders, ESCON speed voltages) and estimator of the graph's tail_plant and
+#: state_estimator, without or with the sensor noise.
+SENSING = ("true", "sensors", "noisy_sensors")
+
+
+def r3rt_tail(reference, q0, plant_model=None, controller_model=None, gains=1.0, sensing: str = "true",
+              integrator: str = "euler", controller_period: float | None = None, noise_seed: int = 1):
+    """R3RT tail source: plant model (default Table 6.1) under R3rtController (control.yaml), the inner
+    loop every 2 ms.
+
+    ``sensing``: one of SENSING (sensors.yaml; noise from ``noise_seed``, the tail_plant's ``seed``);
+    ``integrator``: :class:`R3rtTail`'s; ``controller_period``: the period the controller's parameters
+    state (None: control.yaml's 1 ms, as the studies ran; the graph's inner_loop states its 2 ms)."""
+    if sensing not in SENSING:
+        raise ValueError(f"r3rt_tail: sensing must be one of {SENSING}, got {sensing!r}")
     params = _scaled_gains(_control_parameters()[0], gains)
+    period = params.control_period * 2
+    if controller_period is not None:
+        params = replace(params, control_period=float(controller_period))
     plant_model = plant_model or _r3rt_model()
     controller = R3rtController(controller_model or plant_model, params)
-    return R3rtTail(plant_model, controller, reference, q0, control_period=params.control_period * 2)
+    sense = None if sensing == "true" else r3rt_sensing(
+        _sensor_parameters()[0], np.random.default_rng(noise_seed) if sensing == "noisy_sensors" else None)
+    return R3rtTail(plant_model, controller, reference, q0, control_period=period, sensing=sense,
+                    integrator=integrator)
+
+
+@lru_cache(maxsize=1)
+def _sensor_parameters():
+    return load_sensor_parameters()
 
 
 def _scaled_gains(params, gains: float):
@@ -245,9 +271,14 @@ class _Stabilization:
         return self.ref
 
 
+#: The lockstep graph's tail path (sensor noise off) as :func:`quadruped_stabilization` options.
+GRAPH_TAIL = {"sensing": "sensors", "integrator": "rk4", "controller_period": 0.002}
+
+
 class DelayedWrench:
-    """A tail source whose wrench reaches the robot one plant step late (as in the lockstep graph's
-    chain: wrench k-1 -> body state k); the first step gets its own."""
+    """A tail source whose wrench reaches the robot one plant step late (a perturbation of the study;
+    the first step gets its own).  The lockstep graph has no such delay: there, as in process, the
+    wrench of tail step k drives body step k (doc/legged.md, "Why the two part")."""
 
     def __init__(self, tail):
         self.tail, self.reference, self._last = tail, tail.reference, None
@@ -261,21 +292,25 @@ class DelayedWrench:
 
 def quadruped_stabilization(M_delta: float, active: bool, duration: float = 3.5, t_disturb: float = 1.5,
                             tail_mass_scale: float = 1.0, gains: float = 1.0, progress=None,
-                            lateral_velocity: float = 0.0, wrench_delay: bool = False) -> Record:
+                            lateral_velocity: float = 0.0, wrench_delay: bool = False, sensing: str = "true",
+                            integrator: str = "euler", controller_period: float | None = None) -> Record:
     """Section 8.3: roll moment M_delta [N m] for 0.2 s during the trot, tail passive or stabilizing.
 
     ``tail_mass_scale`` scales the plant tail's masses (the controller keeps Table 6.1: a model
     mismatch), ``gains`` scales the inner-loop natural frequency (robustness map);
     ``lateral_velocity`` [m/s] is added to the settled robot's (a perturbation), ``wrench_delay``
     applies the tail's wrench one plant step late (:class:`DelayedWrench`): the sensitivity study
-    (:mod:`legged_sim.sensitivity`).
+    (:mod:`legged_sim.sensitivity`).  ``sensing``, ``integrator``, ``controller_period``: the tail's
+    (:func:`r3rt_tail`); "sensors", "rk4" and 0.002 s are the lockstep graph's tail_plant,
+    state_estimator and inner_loop (:data:`GRAPH_TAIL`).
     """
     params = RollStabilizationParameters()
     q0 = np.array(params.q_0)
     lm = quadruped(tuple(q0), tail_mass_scale)
     outer = _Stabilization(params, active, 0.002)
     tail = r3rt_tail(outer.reference, q0, plant_model=_scaled_r3rt(tail_mass_scale),
-                     controller_model=_r3rt_model(), gains=gains)
+                     controller_model=_r3rt_model(), gains=gains, sensing=sensing, integrator=integrator,
+                     controller_period=controller_period)
     plant = LeggedPlant(lm, gait("trot", "quadruped"), DelayedWrench(tail) if wrench_delay else tail,
                         RollDisturbance(M_delta, t_disturb))
     plant.data.qvel[1] += lateral_velocity

@@ -9,8 +9,8 @@ plant applies -(W - W_ref) at the mount, so the proxy carries the tail's weight 
 inertia and the source adds what the tail's motion changes.
 
 * :class:`R3rtTail`: Eq. 6.4 with ``forward_dynamics_and_base_wrench_into`` (fast path, one data
-  object), semi-implicit Euler at the plant rate, the inner loop (R3rtController, Eq. 7.34) at
-  its own period.
+  object), semi-implicit Euler at the plant rate (or the tail_plant node's RK4,
+  ``integrator="rk4"``), the inner loop (R3rtController, Eq. 7.34) at its own period.
 * :class:`UsrtTail`: the USRT cable plant (``plant_step_into``, tensions checked as
   ``plant_step`` does) with UsrtController, wrench of Eqs. 6.89-6.91 at the step's mean acceleration
   (``base_wrench_into``, in the same data object).
@@ -23,6 +23,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from tail_control.closed_loop import R3rtPlant, Sensing
 from tail_control.control.common import Reference
 from tail_control.estimation.estimate import EstimateFlag, StateEstimate
 
@@ -34,12 +35,15 @@ def _true_estimate(t, q, qd, ok) -> StateEstimate:
 
 
 class _ControlledTail:
-    """Shared bookkeeping: zero-order-hold control at ``control_period`` on the true state."""
+    """Shared bookkeeping: zero-order-hold control at ``control_period`` on the true state, or through
+    ``sensing`` (:class:`tail_control.closed_loop.Sensing`): as the graph's tail_plant and state_estimator,
+    every plant step k at t measures a sensor frame (stamp t, sequence k) of the true state and estimates
+    from it (``estimate``: the latest estimate); the controller acts on the estimate of its step."""
 
     n: int
 
     def __init__(self, model, controller, reference: Callable[[float], Reference], q0, q_ref=None,
-                 control_period: float = 0.002):
+                 control_period: float = 0.002, sensing: Sensing | None = None):
         self.model = model
         self.controller = controller
         self.reference_fn = reference
@@ -53,18 +57,35 @@ class _ControlledTail:
         self._data = model.create_data()     # working memory of the model's fast path (*_into)
         self.status = 0
         self.reference = self.static_wrench(self.q if q_ref is None else np.asarray(q_ref, dtype=float))
+        self.sensing = sensing
+        self.estimate = None
+        self._frames = 0
 
     def _control(self, t: float) -> None:
+        if self.sensing is not None:
+            self.estimate = self.sensing.estimate(self.sensing.measure(t, self._frames, self.q, self.qd))
+            self._frames += 1
         if self.u is None or t >= self._next_control - 1e-12:
-            out = self.controller.step(_true_estimate(t, self.q, self.qd, self._ok), self.reference_fn(t))
+            est = _true_estimate(t, self.q, self.qd, self._ok) if self.sensing is None else self.estimate
+            out = self.controller.step(est, self.reference_fn(t))
             self.u, self.status = out.u, out.status
             self._next_control = t + self.control_period
 
 
 class R3rtTail(_ControlledTail):
-    """R3RT plant + R3rtController; q = [phi, beta_1, beta_2]."""
+    """R3RT plant + R3rtController; q = [phi, beta_1, beta_2].
+
+    ``integrator``: "euler" (semi-implicit, the studies') or "rk4" (classical RK4 of Eq. 6.4 under the
+    held input, :class:`tail_control.closed_loop.R3rtPlant`: the tail_plant node's); the wrench is the
+    forward dynamics' at the step's start either way (Eqs. 6.33-6.35)."""
 
     n = 3
+
+    def __init__(self, *args, integrator: str = "euler", **kwargs):
+        super().__init__(*args, **kwargs)
+        if integrator not in ("euler", "rk4"):
+            raise ValueError(f"R3rtTail: integrator must be 'euler' or 'rk4', got {integrator!r}")
+        self._rk4 = R3rtPlant(self.model, self.q) if integrator == "rk4" else None
 
     def static_wrench(self, q):
         return r3rt.static_base_wrench(self.model, q)
@@ -74,8 +95,13 @@ class R3rtTail(_ControlledTail):
         data = r3rt.forward_dynamics_and_base_wrench_into(self.model, self._data, self.q, self.qd,
                                                           np.ascontiguousarray(self.u, dtype=float))
         self.qdd = data.qdd.copy()
-        self.qd = self.qd + dt * self.qdd
-        self.q = self.q + dt * self.qd
+        if self._rk4 is None:
+            self.qd = self.qd + dt * self.qdd
+            self.q = self.q + dt * self.qd
+        else:
+            self._rk4.q, self._rk4.qd = self.q, self.qd
+            self._rk4.step(self.u, dt)
+            self.q, self.qd = self._rk4.q, self._rk4.qd
         if not (np.isfinite(self.q).all() and np.isfinite(self.qd).all()):
             raise ValueError(f"R3rtTail: the state left the finite numbers (q = {self.q})")
         return data.F_T.copy(), data.M_T.copy()
