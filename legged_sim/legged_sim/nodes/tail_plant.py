@@ -127,13 +127,17 @@ class TailPlant(SteppedPlant):
         sensors = sensor_parameters(self.params, self.tail)
         rng = np.random.default_rng(p["seed"]) if p["sensor_noise"] else None
         if self.tail == "usrt":
-            self.sensing = usrt_sensing(self.model, usrt_geometry(self.model, sensors), sensors, rng)
+            geometry = usrt_geometry(self.model, sensors)
+            def sensing(noise):
+                return usrt_sensing(self.model, geometry, sensors, noise)
             self.plant = UsrtPlant(self.model, self.q0, substeps=p["substeps"])
         else:
-            self.sensing = r3rt_sensing(sensors, rng)
+            def sensing(noise):
+                return r3rt_sensing(sensors, noise)
             self.plant = R3rtPlant(self.model, self.q0, substeps=p["substeps"])
+        self.sensing = sensing(rng)
         self.u = self.rest_command(self.q0)
-        self._warm()
+        self._warm(sensing(None))   # noise-free: the warm-up draws nothing from the run's noise
         self.dt_ns = round(p["plant_period"] * 1e9)
         self.marker_every = max(1, round(p["marker_period"] / p["plant_period"]))
         self.end_step = round(p["duration"] / p["plant_period"]) if p["duration"] > 0 else None
@@ -159,12 +163,13 @@ class TailPlant(SteppedPlant):
         freeze_long_lived()      # built and warm: no full collector pass over it in the loops
         return TransitionCallbackReturn.SUCCESS
 
-    def _warm(self):
-        """Compile the plant, sensor-model and wrench kernels before the first step."""
+    def _warm(self, sensing):
+        """Compile the plant, sensor-model and wrench kernels before the first step (``sensing``: a
+        noise-free copy of the node's, so that frame 0 takes the seed's first noise sample)."""
         zero = np.zeros(self.n)
         warm = (UsrtPlant if self.tail == "usrt" else R3rtPlant)(self.model, self.q0)
         warm.step(self.u, self.p["plant_period"])
-        self.sensing.measure(0.0, 0, zero, zero)
+        sensing.measure(0.0, 0, zero, zero)
         self.wrench_on_tail(self.q0, zero, self.u)
         cv.link_points(self.model, self.q0)
 
