@@ -293,16 +293,17 @@ class DelayedWrench:
 def quadruped_stabilization(M_delta: float, active: bool, duration: float = 3.5, t_disturb: float = 1.5,
                             tail_mass_scale: float = 1.0, gains: float = 1.0, progress=None,
                             lateral_velocity: float = 0.0, wrench_delay: bool = False, sensing: str = "true",
-                            integrator: str = "euler", controller_period: float | None = None) -> Record:
+                            integrator: str = "euler", controller_period: float | None = None,
+                            noise_seed: int = 1) -> Record:
     """Section 8.3: roll moment M_delta [N m] for 0.2 s during the trot, tail passive or stabilizing.
 
     ``tail_mass_scale`` scales the plant tail's masses (the controller keeps Table 6.1: a model
     mismatch), ``gains`` scales the inner-loop natural frequency (robustness map);
     ``lateral_velocity`` [m/s] is added to the settled robot's (a perturbation), ``wrench_delay``
     applies the tail's wrench one plant step late (:class:`DelayedWrench`): the sensitivity study
-    (:mod:`legged_sim.sensitivity`).  ``sensing``, ``integrator``, ``controller_period``: the tail's
-    (:func:`r3rt_tail`); "sensors", "rk4" and 0.002 s are the lockstep graph's tail_plant,
-    state_estimator and inner_loop (:data:`GRAPH_TAIL`).
+    (:mod:`legged_sim.sensitivity`).  ``sensing``, ``integrator``, ``controller_period``, ``noise_seed``:
+    the tail's (:func:`r3rt_tail`); "sensors", "rk4" and 0.002 s are the lockstep graph's tail_plant,
+    state_estimator and inner_loop (:data:`GRAPH_TAIL`; seed 1 is the tail_plant's).
     """
     params = RollStabilizationParameters()
     q0 = np.array(params.q_0)
@@ -310,7 +311,7 @@ def quadruped_stabilization(M_delta: float, active: bool, duration: float = 3.5,
     outer = _Stabilization(params, active, 0.002)
     tail = r3rt_tail(outer.reference, q0, plant_model=_scaled_r3rt(tail_mass_scale),
                      controller_model=_r3rt_model(), gains=gains, sensing=sensing, integrator=integrator,
-                     controller_period=controller_period)
+                     controller_period=controller_period, noise_seed=noise_seed)
     plant = LeggedPlant(lm, gait("trot", "quadruped"), DelayedWrench(tail) if wrench_delay else tail,
                         RollDisturbance(M_delta, t_disturb))
     plant.data.qvel[1] += lateral_velocity

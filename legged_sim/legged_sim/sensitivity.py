@@ -2,10 +2,13 @@
 
 ``python -m legged_sim.sensitivity [--M-delta 18] [--runs 10]`` runs the study (section 8.3, the
 trot with the 0.2 s roll moment from ``metrics.T_DISTURB``) with the settled robot's lateral velocity
-perturbed by 1e-12, 1e-9 and 1e-6 m/s and with the tail's wrench one plant step late (the lockstep
-graph's chain), each against the unperturbed run, for the stabilizing and the held tail: when the
-roll difference first exceeds 1e-6, 0.1 and 1 deg, its largest value, the peak roll after the
-moment; then the scatter of that peak roll over ``--runs`` random perturbations of 1e-7 to 1e-5 m/s.
+perturbed by 1e-12, 1e-9 and 1e-6 m/s and with the tail's wrench one plant step late (a perturbation;
+the lockstep graph has no such delay), each against the unperturbed run, for the stabilizing and the
+held tail: when the roll difference first exceeds 1e-6, 0.1 and 1 deg, its largest value, the peak
+roll after the moment; then the scatter of that peak roll over ``--runs`` random perturbations of
+1e-7 to 1e-5 m/s, for the studies' tail and for each tail path of TAIL_PATHS (the lockstep graph's
+parts: its sensor model and estimator, RK4, the controller's 2 ms period; with sensor noise each
+perturbed run also draws its own noise, seeds 2..runs + 1; the unperturbed run has the graph's seed 1).
 Results in legged_sim/doc/legged.md ("Why the two part").
 """
 from __future__ import annotations
@@ -19,6 +22,15 @@ from . import metrics, scenarios
 
 DEG = np.pi / 180
 THRESHOLDS_DEG = (1e-6, 0.1, 1.0)
+#: Tail paths between the R3RT and its controller (scenarios.quadruped_stabilization options), the
+#: studies' first (true state, semi-implicit Euler); GRAPH_TAIL is the lockstep graph's.
+TAIL_PATHS = {
+    "studies' tail (true state, Euler)": {},
+    "true state, RK4, 2 ms": {**scenarios.GRAPH_TAIL, "sensing": "true"},
+    "sensors, Euler": {"sensing": "sensors"},
+    "graph's tail path (sensors, RK4, 2 ms)": scenarios.GRAPH_TAIL,
+    "graph's tail path with sensor noise": {**scenarios.GRAPH_TAIL, "sensing": "noisy_sensors"},
+}
 
 
 def divergence(rec: dict, ref: dict) -> dict:
@@ -50,12 +62,15 @@ def main(argv=None) -> int:
             print(f"  {name}: roll differs by {'/'.join(f'{t:g}' for t in THRESHOLDS_DEG)} deg from "
                   f"{'/'.join(f'{t:.3f}' for t in d['first_exceeds_s'])} s, at most {d['max_difference_deg']:.2f} deg;"
                   f" peak roll {d['peak_roll_deg']:.2f} deg", flush=True)
-        peaks = np.array([divergence(scenarios.quadruped_stabilization(args.M_delta, active,
-                                                                       lateral_velocity=float(v)).arrays(),
-                                     ref)["peak_roll_deg"] for v in scatter])
-        print(f"  peak roll over {args.runs} perturbations of 1e-7..1e-5 m/s: {peaks.mean():.2f} +- "
-              f"{peaks.std(ddof=1):.2f} deg ({peaks.min():.2f}-{peaks.max():.2f}), past the tipping criterion "
-              f"{int((peaks > np.degrees(metrics.TIP_ROLL)).sum())}", flush=True)
+        for path, kw in TAIL_PATHS.items():
+            nominal = divergence(scenarios.quadruped_stabilization(args.M_delta, active, **kw).arrays(), ref)
+            peaks = np.array([divergence(scenarios.quadruped_stabilization(
+                args.M_delta, active, lateral_velocity=float(v), noise_seed=i + 2, **kw).arrays(), ref)["peak_roll_deg"]
+                for i, v in enumerate(scatter)])
+            print(f"  {path}: peak roll {nominal['peak_roll_deg']:.2f} deg unperturbed, over {args.runs} "
+                  f"perturbations of 1e-7..1e-5 m/s {peaks.mean():.2f} +- {peaks.std(ddof=1):.2f} deg "
+                  f"({peaks.min():.2f}-{peaks.max():.2f}), past the tipping criterion "
+                  f"{int((peaks > np.degrees(metrics.TIP_ROLL)).sum())}", flush=True)
     return 0
 
 
