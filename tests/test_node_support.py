@@ -333,3 +333,39 @@ def test_stop_spinning_ends_a_spinning_thread_before_destroying_its_nodes(monkey
     assert len(ticks) >= 20                              # spinning: the timer ran
     stop_spinning(executor, spin, [node], ctx)
     assert not spin.is_alive() and not ctx.ok() and raised == []
+
+
+HANGING_CHILD = textwrap.dedent(r"""
+    import sys, pathlib, time
+    from rclpy.node import Node
+    from tail_control.node_support import run, runner
+    out = pathlib.Path(sys.argv[1])
+    runner.STOP_GRACE = 1.0
+
+    class Stuck(Node):
+        def __init__(self):
+            super().__init__("stuck_node")
+            self.create_timer(0.01, lambda: out.write_text("spinning"))
+
+        def safe_stop(self):          # a stop that never ends (as a hung transport call would)
+            time.sleep(600)
+
+    sys.exit(run([Stuck], sys.argv[2:]))
+""")
+
+
+def test_a_stop_that_hangs_ends_the_process_with_its_tracebacks(tmp_path):
+    """The runner's stop deadline (runner module doc, step 6): a node stuck in its own shutdown ends
+    STOP_GRACE after the stop began, exit code 1, the stuck thread's traceback in its stderr."""
+    out = tmp_path / "state"
+    child = subprocess.Popen([sys.executable, "-c", HANGING_CHILD, str(out), "--ros-args"],
+                             stderr=subprocess.PIPE, text=True)
+    end = time.monotonic() + 30
+    while not (out.exists() and out.read_text() == "spinning") and time.monotonic() < end:
+        time.sleep(0.05)
+    child.send_signal(signal.SIGTERM)
+    stopped = time.monotonic()
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 1, err
+    assert 1.0 <= time.monotonic() - stopped < 30.0      # the 1 s grace, not the 600 s sleep
+    assert "Timeout" in err and "in safe_stop" in err, err

@@ -46,12 +46,19 @@ Order of events:
    ``safe_stop()`` runs if it has one; every publisher waits (up to ``ACK_TIMEOUT``)
    until its reliable readers acknowledged what it sent; then ``executor.shutdown()``,
    ``destroy_node()`` for each node, ``rclpy.try_shutdown()``.
+6. A stop whose drain or whose step 5 has not ended ``STOP_GRACE`` [s] (plus the longest
+   ``drain_on_stop``) after it began ends the process: every thread's traceback goes to stderr
+   (the node's log) and the exit code is 1 (:mod:`faulthandler`, a watchdog below the interpreter,
+   so a thread stuck in C code holding the GIL cannot stop it).  No node outlives its launcher
+   stuck in its own shutdown (seen once in fresh-clone CI: a node that had not ended 240 s after it
+   and its peers got SIGTERM together, its launcher killed).
 
 Exit codes: 0 after a signal or a requested stop (:func:`request_stop`), 1
-after an exception, 2 after a parameter error.
+after an exception or a stop past its deadline, 2 after a parameter error.
 """
 from __future__ import annotations
 
+import faulthandler
 import os
 import signal
 import sys
@@ -149,6 +156,7 @@ def run(factories: Sequence[Callable], args=None, executor: str = "single", spin
         freeze_long_lived()        # the nodes are built (a lifecycle node freezes again once configured)
         while not _stop.is_set() and rclpy.ok():
             ex.spin_once(timeout_sec=spin_period)
+        _stop_deadline(nodes)
         _drain(ex, nodes)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -159,10 +167,22 @@ def run(factories: Sequence[Callable], args=None, executor: str = "single", spin
         _log(", ".join(n.get_name() for n in nodes) or "node", "FATAL", traceback.format_exc())
         code = EXIT_ERROR
     finally:
+        _stop_deadline(nodes)     # again: a stop after an exception, or the drain's time spent
         code = _stop_nodes(nodes, ex, code)
+        faulthandler.cancel_dump_traceback_later()
         for s, handler in previous.items():
             signal.signal(s, handler)
     return code
+
+
+#: [s] how long a node's stop may take beyond its drain (acknowledgements: ACK_TIMEOUT per publisher)
+STOP_GRACE = 20.0
+
+
+def _stop_deadline(nodes) -> None:
+    """Arm the stop's deadline (module doc, step 6): after it, tracebacks to stderr and exit code 1."""
+    drain = max((getattr(n, "drain_on_stop", 0.0) for n in nodes), default=0.0)
+    faulthandler.dump_traceback_later(drain + STOP_GRACE, exit=True, file=sys.stderr)
 
 
 #: [s] a drain ends early once the nodes that count their messages received none for this long
