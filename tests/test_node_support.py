@@ -182,14 +182,19 @@ CHILD = textwrap.dedent(r"""
 """)
 
 
+def _spinning_child(code: str, out) -> subprocess.Popen:
+    """``code`` run as a node process (argv: ``out``, then ROS arguments), once it wrote "spinning" to ``out``."""
+    child = subprocess.Popen([sys.executable, "-c", code, str(out), "--ros-args"], stderr=subprocess.PIPE, text=True)
+    end = time.monotonic() + 30
+    while not (out.exists() and out.read_text() == "spinning") and time.monotonic() < end:
+        time.sleep(0.05)
+    return child
+
+
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_signal_stops_cleanly_after_the_safe_command(tmp_path, sig):
     out = tmp_path / "state"
-    child = subprocess.Popen([sys.executable, "-c", CHILD, str(out), "--ros-args"],
-                             stderr=subprocess.PIPE, text=True)
-    end = time.monotonic() + 20
-    while not (out.exists() and out.read_text() == "spinning") and time.monotonic() < end:
-        time.sleep(0.05)
+    child = _spinning_child(CHILD, out)
     child.send_signal(sig)
     _, err = child.communicate(timeout=20)
     assert child.returncode == EXIT_OK, err
@@ -357,12 +362,7 @@ HANGING_CHILD = textwrap.dedent(r"""
 def test_a_stop_that_hangs_ends_the_process_with_its_tracebacks(tmp_path):
     """The runner's stop deadline (runner module doc, step 6): a node stuck in its own shutdown ends
     STOP_GRACE after the stop began, exit code 1, the stuck thread's traceback in its stderr."""
-    out = tmp_path / "state"
-    child = subprocess.Popen([sys.executable, "-c", HANGING_CHILD, str(out), "--ros-args"],
-                             stderr=subprocess.PIPE, text=True)
-    end = time.monotonic() + 30
-    while not (out.exists() and out.read_text() == "spinning") and time.monotonic() < end:
-        time.sleep(0.05)
+    child = _spinning_child(HANGING_CHILD, tmp_path / "state")
     child.send_signal(signal.SIGTERM)
     stopped = time.monotonic()
     _, err = child.communicate(timeout=60)
