@@ -236,8 +236,7 @@ class IdlePublisher:
             self.publish(q.popleft())
 
     def drain(self) -> None:
-        while self._queue:
-            self.publish(self._queue.popleft())
+        self(lambda: False)
 
 
 class ReferenceFeed:
