@@ -113,7 +113,8 @@ def test_frames_commands_loss_recovery_and_estop(graph):
 
     # the device disappears: the firmware watchdog powers off, the driver reports the loss
     mcu.disconnect()
-    assert until(lambda: not mcu.firmware.power, 30.0)
+    # the emulator's thread notes the power-off time just after the core switched off: wait for both
+    assert until(lambda: not mcu.firmware.power and mcu.power_off_time is not None, 30.0)
     assert mcu.firmware.faults & p.Fault.WATCHDOG
     assert 1.0 - 1e-9 <= mcu.power_off_time - mcu.last_setpoint_time <= 1.0 + 1e-3 + 1e-9
     assert until(lambda: (probe.driver_status() or (0, "", {}))[0] == 1 and "link lost" in probe.driver_status()[1])

@@ -111,7 +111,8 @@ def test_link_loss_trips_the_watchdog_on_the_emulator_clock_and_the_driver_recov
     generation = hw.generation
     mcu.lockstep_timeout = 0.002          # nobody will answer now: step on after 2 ms of wall time
     mcu.disconnect()
-    assert until(lambda: not mcu.firmware.power, 30.0)
+    # the emulator's thread notes the power-off time just after the core switched off: wait for both
+    assert until(lambda: not mcu.firmware.power and mcu.power_off_time is not None, 30.0)
     assert mcu.lockstep_timeouts > 0
     timeout = hw.config.watchdog_timeout
     # power off within the watchdog timeout (+ one 1 ms core update) of the last applied set point
