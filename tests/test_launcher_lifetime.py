@@ -71,3 +71,40 @@ def test_sighup_stops_the_graph_as_ctrl_c_does(tmp_path):
     assert summary["ended_by"] == "signal SIGHUP" and summary["failure"] is None, summary
     assert NODES <= set(summary["exit_codes"]) and all(c == 0 for c in summary["exit_codes"].values()), summary
     assert all(process_ended(p) for p in pids.values())
+
+
+STUCK = """
+import faulthandler, signal, sys, time
+signal.signal(signal.SIGTERM, signal.SIG_IGN)          # a node whose stop never begins
+faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=True)   # as node_support.runner does
+print("up", flush=True)
+time.sleep(600)
+"""
+
+
+def test_a_node_that_does_not_stop_is_killed_with_its_tracebacks(tmp_path, monkeypatch):
+    """graph.Graph.stop: a stage's node still running STOP_WAIT after its SIGTERM gets SIGUSR1 (its
+    threads' tracebacks into its log), then SIGKILL, with its thread states in its log and an exit
+    code that says so; a node that ends on its SIGTERM gets its code and its stop time."""
+    import argparse
+    import importlib.util
+    import sys
+    spec = importlib.util.spec_from_file_location("graph_launcher", LAUNCH / "graph.py")
+    graph = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(graph)
+    monkeypatch.setattr(graph, "STOP_STAGES", (("stuck", "willing"),))
+    monkeypatch.setattr(graph, "STOP_WAIT", 2.0)
+    g = graph.Graph(argparse.Namespace(out=str(tmp_path / "run")))
+    for name, code in (("stuck", STUCK), ("willing", "import time; print('up', flush=True); time.sleep(600)")):
+        g.logs[name] = g.run / "logs" / f"{name}.log"
+        with g.logs[name].open("w") as out:
+            g.procs[name] = subprocess.Popen([sys.executable, "-c", code], stdout=out, stderr=subprocess.STDOUT)
+    _wait("both children up", lambda: all(g.logs[n].read_text().startswith("up") for n in g.procs))
+    started = time.monotonic()
+    codes = g.stop()
+    assert 2.0 <= time.monotonic() - started < 2.0 + graph.TRACEBACK_WAIT + 10.0
+    assert codes["willing"] == -signal.SIGTERM and g.stop_s["willing"] < 2.0, (codes, g.stop_s)
+    assert codes["stuck"].startswith("killed after 2 s") and "stuck" not in g.stop_s, codes
+    log = g.logs["stuck"].read_text()
+    assert "Current thread" in log and 'File "<string>", line 6' in log, log      # the SIGUSR1 tracebacks
+    assert "not ended 2 s after SIGTERM" in log and " python" in log, log      # the thread list (main thread's name)

@@ -369,3 +369,36 @@ def test_a_stop_that_hangs_ends_the_process_with_its_tracebacks(tmp_path):
     assert child.returncode == 1, err
     assert 1.0 <= time.monotonic() - stopped < 30.0      # the 1 s grace, not the 600 s sleep
     assert "Timeout" in err and "in safe_stop" in err, err
+
+
+BLOCKED_CHILD = textwrap.dedent(r"""
+    import sys, pathlib, time
+    from rclpy.node import Node
+    from tail_control.node_support import run
+    out = pathlib.Path(sys.argv[1])
+
+    class Blocked(Node):
+        def __init__(self):
+            super().__init__("blocked_node")
+            self.create_timer(0.01, self.tick)
+
+        def tick(self):
+            out.write_text("spinning")
+            time.sleep(3.0)           # the main thread blocked in C: no Python signal handler runs meanwhile
+
+    sys.exit(run([Blocked], sys.argv[2:]))
+""")
+
+
+def test_sigusr1_writes_every_threads_traceback_and_the_node_goes_on(tmp_path):
+    """The runner's SIGUSR1 (module doc): answered below the interpreter while the main thread sits in a
+    blocking call, the node keeps running and still stops cleanly on SIGTERM afterwards."""
+    out = tmp_path / "state"
+    child = _spinning_child(BLOCKED_CHILD, out)
+    child.send_signal(signal.SIGUSR1)
+    time.sleep(0.5)
+    assert child.poll() is None                          # not ended by SIGUSR1
+    child.send_signal(signal.SIGTERM)
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == EXIT_OK, err
+    assert "Current thread" in err and "in tick" in err, err   # written while tick slept, before the SIGTERM

@@ -13,7 +13,7 @@ the plant's ``duration`` ends the scenario (it exits with 0), ``--wall-limit``
 passes, or Ctrl-C / SIGTERM / SIGHUP (a closed terminal; during bring-up too); stop every node with
 SIGTERM (control first, so
 the safe command goes out while the plant or driver still listens; recorder
-last); write ``summary.json``.  Exit code 0 when every node ran and stopped
+last; a node not ended ``STOP_WAIT`` later gets SIGUSR1, its tracebacks, then SIGKILL); write ``summary.json``.  Exit code 0 when every node ran and stopped
 cleanly, 1 otherwise, with the tail of the failing node's log.  Every node runs in a session of its own
 (Ctrl-C reaches this launcher only) and gets SIGTERM should the launcher itself end without stopping
 it (SIGKILL, a crash: ``tail_control.node_support.lifetime``), so no node outlives its launcher.
@@ -91,6 +91,11 @@ STOP_STAGES = (("outer_loop",), ("inner_loop",),
                ("teensy_driver", "direct_loop", "tail_plant", "legged_plant", "load_cell_driver", "state_estimator",
                 "tail_markers", "composed"),
                ("mcu_emulator", "load_cell_emulator"), ("recorder",))
+# [s] a stage's nodes have this long after their SIGTERM before they are killed: longer than a node's own stop
+# deadline (tail_control.node_support.runner: STOP_GRACE after its drain), which ends it with its tracebacks; one
+# stuck where that deadline cannot see (before its stop began) gets SIGUSR1 first and TRACEBACK_WAIT to write them
+STOP_WAIT = 30.0
+TRACEBACK_WAIT = 1.0
 
 
 class GraphError(RuntimeError):
@@ -151,6 +156,17 @@ def log_tail(path: Path, lines: int = 25) -> str:
         return "(no log)"
 
 
+def thread_states(pid: int) -> str:
+    """One line per thread of process ``pid``: id, name and the kernel function it waits in (Linux /proc)."""
+    lines = []
+    for task in sorted(Path(f"/proc/{pid}/task").glob("*"), key=lambda t: int(t.name)):
+        try:
+            lines.append(f"{task.name} {(task / 'comm').read_text().strip()} {(task / 'wchan').read_text().strip()}")
+        except OSError:
+            continue
+    return "\n".join(lines) or "(none readable)"
+
+
 class Graph:
     def __init__(self, args):
         self.args = args
@@ -160,6 +176,7 @@ class Graph:
         self.procs: dict[str, subprocess.Popen] = {}
         self.stop_signal: list[int] = []        # signals received (handlers installed by main)
         self.exit_cpu: dict[str, float] = {}    # CPU seconds of the nodes that have ended (their rusage)
+        self.stop_s: dict[str, float] = {}      # [s] from a node's SIGTERM to its end (see stop)
         self.logs: dict[str, Path] = {}
         self.stopping = False
         self.ended_by = None
@@ -238,6 +255,8 @@ class Graph:
         return out
 
     def stop(self) -> dict:
+        """SIGTERM stage by stage (:data:`STOP_STAGES`); the exit codes, and in ``stop_s`` how long each node took
+        from its SIGTERM to its end [s]."""
         self.stopping = True
         codes = {}
         for stage in STOP_STAGES:
@@ -245,14 +264,25 @@ class Graph:
             for name, proc in procs.items():
                 if self.poll(name) is None:
                     proc.send_signal(signal.SIGTERM)
-            end = time.monotonic() + 15.0
+            sent = time.monotonic()
+            running = [n for n in procs if self.poll(n) is None]
+            while running and time.monotonic() < sent + STOP_WAIT:
+                time.sleep(0.01)
+                for name in [n for n in running if self.poll(n) is not None]:
+                    self.stop_s[name] = round(time.monotonic() - sent, 2)
+                    running.remove(name)
+            for name in running:
+                procs[name].send_signal(signal.SIGUSR1)   # every thread's traceback into its log (node_support.runner)
+            if running:
+                time.sleep(TRACEBACK_WAIT)
             for name, proc in procs.items():
-                while self.poll(name) is None and time.monotonic() < end:
-                    time.sleep(0.01)
-                if self.poll(name) is None:
+                if name in running:
+                    with open(self.logs[name], "a") as log:
+                        log.write(f"graph: not ended {STOP_WAIT:g} s after SIGTERM; its threads (id name wait):\n"
+                                  f"{thread_states(proc.pid)}\n")
                     proc.kill()
                     proc.wait()
-                    codes[name] = "killed after 15 s"
+                    codes[name] = f"killed after {STOP_WAIT:g} s (its threads' tracebacks are in its log)"
                 else:
                     codes[name] = proc.returncode
         return codes
@@ -531,7 +561,7 @@ def main(argv=None) -> int:
                "composed": args.composed, "legged": args.legged, "passive": args.passive,
                "source": args.source, "direct": args.direct, "ended_by": graph.ended_by, "run_wall_s": run_wall,
                "run_cpu_s": cpu_run,
-               "exit_codes": codes, "failure": failure,
+               "exit_codes": codes, "stop_s": graph.stop_s, "failure": failure,
                "bag": str(graph.run / "bag"), "logs": str(graph.run / "logs")}
     (graph.run / "summary.json").write_text(json.dumps(summary, indent=2))
     if failure:

@@ -53,6 +53,11 @@ Order of events:
    stuck in its own shutdown (seen once in fresh-clone CI: a node that had not ended 240 s after it
    and its peers got SIGTERM together, its launcher killed).
 
+At any time ``SIGUSR1`` writes every thread's traceback to stderr and the node goes on
+(:func:`faulthandler.register`, answered below the interpreter too, so it shows a main thread
+blocked in C code that a Python signal handler would never reach); the launcher sends it to a
+node that has not ended ``STOP_WAIT`` after its SIGTERM before it kills it.
+
 Exit codes: 0 after a signal or a requested stop (:func:`request_stop`), 1
 after an exception or a stop past its deadline, 2 after a parameter error.
 """
@@ -136,6 +141,7 @@ def run(factories: Sequence[Callable], args=None, executor: str = "single", spin
     """Construct ``factories`` (node classes or callables returning a node) and spin them; returns the exit code."""
     _stop.clear()
     previous = {s: signal.signal(s, lambda *_: request_stop()) for s in (signal.SIGINT, signal.SIGTERM)}
+    faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=True)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     nodes, code = [], EXIT_OK
     ex = None
