@@ -149,7 +149,7 @@ def write_params(run: Path, name: str, lockstep: bool, duration: float, extra: d
     return path
 
 
-def log_tail(path: Path, lines: int = 25) -> str:
+def log_tail(path: Path, lines: int = 80) -> str:
     try:
         return "\n".join(path.read_text(errors="replace").splitlines()[-lines:])
     except OSError:
