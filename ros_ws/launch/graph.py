@@ -11,9 +11,9 @@ wait until every node is discovered; bring the lifecycle nodes up
 hardware last, once the recorder reads every topic of the graph); run until
 the plant's ``duration`` ends the scenario (it exits with 0), ``--wall-limit``
 passes, or Ctrl-C / SIGTERM / SIGHUP (a closed terminal; during bring-up too); stop every node with
-SIGTERM (control first, so
-the safe command goes out while the plant or driver still listens; recorder
-last; a node not ended ``STOP_WAIT`` later gets SIGUSR1, its tracebacks, then SIGKILL); write ``summary.json``.  Exit code 0 when every node ran and stopped
+SIGTERM (control first, so the safe command goes out while the plant or driver still listens; recorder
+last; a node not ended ``STOP_WAIT`` later gets SIGUSR1, its tracebacks, then SIGKILL); write
+``summary.json``.  Exit code 0 when every node ran and stopped
 cleanly, 1 otherwise, with the tail of the failing node's log.  Every node runs in a session of its own
 (Ctrl-C reaches this launcher only) and gets SIGTERM should the launcher itself end without stopping
 it (SIGKILL, a crash: ``tail_control.node_support.lifetime``), so no node outlives its launcher.
