@@ -371,6 +371,35 @@ def test_a_stop_that_hangs_ends_the_process_with_its_tracebacks(tmp_path):
     assert "Timeout" in err and "in safe_stop" in err, err
 
 
+EXIT_HANGING_CHILD = textwrap.dedent(r"""
+    import sys, pathlib, time
+    from rclpy.node import Node
+    from tail_control.node_support import run, runner
+    out = pathlib.Path(sys.argv[1])
+    runner.STOP_GRACE = 1.0
+
+    class Plain(Node):
+        def __init__(self):
+            super().__init__("plain_node")
+            self.create_timer(0.01, lambda: out.write_text("spinning"))
+
+    code = run([Plain], sys.argv[2:])
+    time.sleep(600)                   # an exit that never ends (as a hung destructor at interpreter exit would)
+    sys.exit(code)
+""")
+
+
+def test_an_exit_that_hangs_after_a_clean_stop_ends_the_process_too(tmp_path):
+    """The stop deadline stays armed after run returns (runner module doc, step 6)."""
+    child = _spinning_child(EXIT_HANGING_CHILD, tmp_path / "state")
+    child.send_signal(signal.SIGTERM)
+    stopped = time.monotonic()
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 1, err
+    assert 1.0 <= time.monotonic() - stopped < 30.0
+    assert "Timeout" in err and "in <module>" in err, err
+
+
 BLOCKED_CHILD = textwrap.dedent(r"""
     import sys, pathlib, time
     from rclpy.node import Node

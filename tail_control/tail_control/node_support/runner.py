@@ -51,7 +51,9 @@ Order of events:
    (the node's log) and the exit code is 1 (:mod:`faulthandler`, a watchdog below the interpreter,
    so a thread stuck in C code holding the GIL cannot stop it).  No node outlives its launcher
    stuck in its own shutdown (seen once in fresh-clone CI: a node that had not ended 240 s after it
-   and its peers got SIGTERM together, its launcher killed).
+   and its peers got SIGTERM together, its launcher killed).  The deadline stays armed after
+   :func:`run` returns (it is a process's whole ``main``): the interpreter's exit, where the
+   executor and the DDS participant are destroyed, has to end within it too.
 
 At any time ``SIGUSR1`` writes every thread's traceback to stderr and the node goes on
 (:func:`faulthandler.register`, answered below the interpreter too, so it shows a main thread
@@ -175,7 +177,6 @@ def run(factories: Sequence[Callable], args=None, executor: str = "single", spin
     finally:
         _stop_deadline(nodes)     # again: a stop after an exception, or the drain's time spent
         code = _stop_nodes(nodes, ex, code)
-        faulthandler.cancel_dump_traceback_later()
         for s, handler in previous.items():
             signal.signal(s, handler)
     return code
