@@ -83,16 +83,16 @@ time.sleep(600)
 
 
 def test_a_node_that_does_not_stop_is_killed_with_its_tracebacks(tmp_path, monkeypatch):
-    """graph.Graph.stop: a stage's node still running STOP_WAIT after its SIGTERM gets SIGUSR1 (its
-    threads' tracebacks into its log), then SIGKILL, with its thread states in its log and an exit
-    code that says so; a node that ends on its SIGTERM gets its code and its stop time."""
+    """graph.Graph.stop: a node still running STOP_WAIT after its SIGTERM gets SIGUSR1 (its threads'
+    tracebacks into its log), then SIGKILL, with its thread states in its log and an exit code that says
+    so; the next node gets its SIGTERM only then, and its exit code and stop time are noted."""
     import argparse
     import importlib.util
     import sys
     spec = importlib.util.spec_from_file_location("graph_launcher", LAUNCH / "graph.py")
     graph = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(graph)
-    monkeypatch.setattr(graph, "STOP_STAGES", (("stuck", "willing"),))
+    monkeypatch.setattr(graph, "STOP_ORDER", ("stuck", "willing"))
     monkeypatch.setattr(graph, "STOP_WAIT", 2.0)
     g = graph.Graph(argparse.Namespace(out=str(tmp_path / "run")))
     for name, code in (("stuck", STUCK), ("willing", "import time; print('up', flush=True); time.sleep(600)")):
@@ -102,7 +102,8 @@ def test_a_node_that_does_not_stop_is_killed_with_its_tracebacks(tmp_path, monke
     _wait("both children up", lambda: all(g.logs[n].read_text().startswith("up") for n in g.procs))
     started = time.monotonic()
     codes = g.stop()
-    assert 2.0 <= time.monotonic() - started < 2.0 + graph.TRACEBACK_WAIT + 10.0
+    took = time.monotonic() - started
+    assert 2.0 + graph.TRACEBACK_WAIT <= took < 2.0 + graph.TRACEBACK_WAIT + 10.0, took
     assert codes["willing"] == -signal.SIGTERM and g.stop_s["willing"] < 2.0, (codes, g.stop_s)
     assert codes["stuck"].startswith("killed after 2 s") and "stuck" not in g.stop_s, codes
     log = g.logs["stuck"].read_text()

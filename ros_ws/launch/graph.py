@@ -11,8 +11,8 @@ wait until every node is discovered; bring the lifecycle nodes up
 hardware last, once the recorder reads every topic of the graph); run until
 the plant's ``duration`` ends the scenario (it exits with 0), ``--wall-limit``
 passes, or Ctrl-C / SIGTERM / SIGHUP (a closed terminal; during bring-up too); stop every node with
-SIGTERM (control first, so the safe command goes out while the plant or driver still listens; recorder
-last; a node not ended ``STOP_WAIT`` later gets SIGUSR1, its tracebacks, then SIGKILL); write
+SIGTERM, one at a time (control first, so the safe command goes out while the plant or driver still listens;
+recorder last; a node not ended ``STOP_WAIT`` later gets SIGUSR1, its tracebacks, then SIGKILL); write
 ``summary.json``.  Exit code 0 when every node ran and stopped
 cleanly, 1 otherwise, with the tail of the failing node's log.  Every node runs in a session of its own
 (Ctrl-C reaches this launcher only) and gets SIGTERM should the launcher itself end without stopping
@@ -84,16 +84,20 @@ LOCKSTEP_LINK_TIMEOUT = 120.0  # [s] the driver's link_timeout (also covers conf
 # loop does not integrate its error) while the driver is inactive and ignores the commands
 REALTIME_LATE = ("outer_loop",)
 SETTLE = 1.0                   # [s] after discovery, for the writers' side of every match
-# stopped stage by stage (the nodes of one stage at once): the control first, so the inner loop's safe command
-# goes out while the plant or driver still listens; the drivers before the emulators that answer their disable;
-# the recorder last (it drains and closes the bag)
-STOP_STAGES = (("outer_loop",), ("inner_loop",),
-               ("teensy_driver", "direct_loop", "tail_plant", "legged_plant", "load_cell_driver", "state_estimator",
-                "tail_markers", "composed"),
-               ("mcu_emulator", "load_cell_emulator"), ("recorder",))
-# [s] a stage's nodes have this long after their SIGTERM before they are killed: longer than a node's own stop
-# deadline (tail_control.node_support.runner: STOP_GRACE after its drain), which ends it with its tracebacks; one
-# stuck where that deadline cannot see (before its stop began) gets SIGUSR1 first and TRACEBACK_WAIT to write them
+# stopped one at a time in this order: the control first, so the inner loop's safe command goes out while the plant
+# or driver still listens; the drivers before the emulators that answer their disable; the recorder last (it drains
+# and closes the bag).  One at a time, STOP_SETTLE apart, so that only one DDS participant leaves the domain at once:
+# twice in fresh-clone CI a node that stopped together with its peers never ended, with nothing in its log (a
+# load-cell driver stopped with four others, killed 15 s after its SIGTERM; a tail plant, when a killed launcher's
+# nodes all got SIGTERM at once, still running 240 s later).  The suspected cause: Fast DDS has open reports of
+# deadlocks between deleting a process's own endpoints and removing a departing peer (eProsima/Fast-DDS#6502, #6193).
+STOP_ORDER = ("outer_loop", "inner_loop", "teensy_driver", "direct_loop", "tail_plant", "legged_plant",
+              "load_cell_driver", "state_estimator", "tail_markers", "composed", "mcu_emulator", "load_cell_emulator",
+              "recorder")
+STOP_SETTLE = 0.1              # [s] after a node ended, for its peers to take in its leaving, before the next SIGTERM
+# [s] a node has this long after its SIGTERM before it is killed: longer than a node's own stop deadline
+# (tail_control.node_support.runner: STOP_GRACE after its drain), which ends it with its tracebacks; one stuck where
+# that deadline cannot see (before its stop began) gets SIGUSR1 first and TRACEBACK_WAIT to write them
 STOP_WAIT = 30.0
 TRACEBACK_WAIT = 1.0
 
@@ -255,36 +259,30 @@ class Graph:
         return out
 
     def stop(self) -> dict:
-        """SIGTERM stage by stage (:data:`STOP_STAGES`); the exit codes, and in ``stop_s`` how long each node took
-        from its SIGTERM to its end [s]."""
+        """SIGTERM one node at a time (:data:`STOP_ORDER`); the exit codes, and in ``stop_s`` how long each node
+        took from its SIGTERM to its end [s]."""
         self.stopping = True
         codes = {}
-        for stage in STOP_STAGES:
-            procs = {n: self.procs[n] for n in stage if n in self.procs}
-            for name, proc in procs.items():
+        for name in (n for n in STOP_ORDER if n in self.procs):
+            proc = self.procs[name]
+            if self.poll(name) is None:
+                proc.send_signal(signal.SIGTERM)
+                sent = time.monotonic()
+                while self.poll(name) is None and time.monotonic() < sent + STOP_WAIT:
+                    time.sleep(0.01)
                 if self.poll(name) is None:
-                    proc.send_signal(signal.SIGTERM)
-            sent = time.monotonic()
-            running = [n for n in procs if self.poll(n) is None]
-            while running and time.monotonic() < sent + STOP_WAIT:
-                time.sleep(0.01)
-                for name in [n for n in running if self.poll(n) is not None]:
-                    self.stop_s[name] = round(time.monotonic() - sent, 2)
-                    running.remove(name)
-            for name in running:
-                procs[name].send_signal(signal.SIGUSR1)   # every thread's traceback into its log (node_support.runner)
-            if running:
-                time.sleep(TRACEBACK_WAIT)
-            for name, proc in procs.items():
-                if name in running:
+                    proc.send_signal(signal.SIGUSR1)   # every thread's traceback into its log (node_support.runner)
+                    time.sleep(TRACEBACK_WAIT)
                     with open(self.logs[name], "a") as log:
                         log.write(f"graph: not ended {STOP_WAIT:g} s after SIGTERM; its threads (id name wait):\n"
                                   f"{thread_states(proc.pid)}\n")
                     proc.kill()
                     proc.wait()
                     codes[name] = f"killed after {STOP_WAIT:g} s (its threads' tracebacks are in its log)"
-                else:
-                    codes[name] = proc.returncode
+                    continue
+                self.stop_s[name] = round(time.monotonic() - sent, 2)
+                time.sleep(STOP_SETTLE)
+            codes[name] = proc.returncode
         return codes
 
 
