@@ -105,10 +105,14 @@ def test_nonfinite_refused_and_out_of_range_clamped(rig):
 
 def test_link_loss_trips_the_watchdog_on_the_emulator_clock_and_the_driver_recovers(rig):
     mcu, hw = rig
+    configured = hw.config
+    _patient(hw)                          # no loss but the one below (a starved 0.1 s once counted as one)
     hw.configure()
     hw.enable()
     _drive(hw, np.full(6, 0.2), 0.2)
+    assert hw.stats.link_losses == 0
     generation = hw.generation
+    hw.config = configured                # the configured link timeout from here on
     mcu.lockstep_timeout = 0.002          # nobody will answer now: step on after 2 ms of wall time
     mcu.disconnect()
     # the emulator's thread notes the power-off time just after the core switched off: wait for both
@@ -136,12 +140,15 @@ def test_link_loss_trips_the_watchdog_on_the_emulator_clock_and_the_driver_recov
 
 def test_estop_stays_latched_through_a_reconnect(rig):
     mcu, hw = rig
+    configured = hw.config
+    _patient(hw)                          # no loss but the one below
     hw.configure()
     hw.enable()
     _drive(hw, np.zeros(6), 0.05)
     hw.estop()
     assert hw.state is HardwareState.FAULT and not mcu.firmware.power
     assert mcu.firmware.faults & p.Fault.ESTOP
+    hw.config = configured
     mcu.disconnect()
     assert until(lambda: hw.read() is None and hw.state is HardwareState.UNCONFIGURED)
     mcu.reconnect()
