@@ -205,6 +205,15 @@ class Replay:
     ages_ns: list = field(default_factory=list)   #: sample stamp - stamp of the reference used, valid steps
 
 
+def assert_whole_commands(replay: Replay, compared: int) -> None:
+    """The replay's whole command is in the bag for all but the share ``MISSED_JOINT_STATES`` of the ``compared``
+    steps, plus one: commands are best effort, so the recorder may miss some, and a replay cut short by a missed
+    joint state can be two steps long, where the share alone would allow no miss (fresh-clone CI: 1 of 2).  Not
+    all the bag's commands of a step are its law's: the inner loop's safe command on a missed deadline or on
+    deactivation carries the stamp of the step before."""
+    assert replay.whole >= (1 - MISSED_JOINT_STATES) * compared - 1, replay
+
+
 #: the share of best-effort joint states a starved recorder may miss in a real-time run (a sanity bound on
 #: the recorder, not on the loop: measured 1.3 % (24 of 1853) and 4.2 % (63 of 1487) at 1 kHz, the direct
 #: loop in fresh-clone CI at load 8, below 1 % at 500 Hz; none on an idle machine, bench recorder_lost_msgs)
@@ -226,7 +235,8 @@ def replay_control_steps(tail: str, msgs: dict, period: float, reference_timeout
     1e-16; at the start of a motion an older one at rest can fit to 1e-10 with another velocity), the
     oldest of equal ones (a reference at rest).  The replay must give the status and the cable tensions of
     the status (USRT all six, R3RT
-    T_1, T_2); the whole command is counted (``Replay.whole``), not asserted, since commands are best effort.
+    T_1, T_2); the whole command is counted (``Replay.whole``), not asserted, since commands are best effort
+    (:func:`assert_whole_commands`).
     A joint state the recorder missed (at most ``MISSED_JOINT_STATES`` of the steps) ends the replay there.
     ``actuator_mass``: the controller's reflected rotor inertia, as the node builds it (through the emulated
     hardware ``reflected_inertia`` of the transmission, which graph.py gives the inner loop and the direct loop

@@ -46,9 +46,9 @@ topic graph it is said:
   loop's controller gets the estimator's StateEstimate, which the JointState carries exactly, invalid
   coordinates as NaN -- and the reference the node used, read from the status's tracking error and never
   older than the step before's) and must give the same status and the same six tensions to float
-  rounding, and the same whole command on at least 90 % of the steps (best effort: the recorder may miss
-  some).  A controller fed the wrong reference (not advanced, the sample's own, a stale one), other
-  gains or a lost integrator state fails this whatever the load.
+  rounding, and the same whole command on at least 90 % of the steps, less one (best effort: the recorder
+  may miss some).  A controller fed the wrong reference (not advanced,
+  the sample's own, a stale one), other gains or a lost integrator state fails this whatever the load.
 """
 from __future__ import annotations
 
@@ -59,6 +59,7 @@ import pytest
 from emulated_runs import (
     assert_estimate_on_the_truths_clock,
     assert_loop_rates,
+    assert_whole_commands,
     decode,
     diagnostics,
     graph_summary,
@@ -143,6 +144,6 @@ def test_every_control_step_is_the_librarys_law_on_what_the_node_had(run):
     _, msgs = run
     replay = replay_control_steps("usrt", msgs, PERIOD, REFERENCE_TIMEOUT,
                                   reflected_inertia(load_transmission("usrt")))   # the direct loop's controller
-    assert replay.whole >= 0.9 * replay.steps, replay
+    assert_whole_commands(replay, replay.steps)
     ages = np.array(replay.ages_ns) * 1e-9
     assert ages.size and ages.min() > 0 and ages.max() <= REFERENCE_TIMEOUT, (ages.min(), ages.max())

@@ -40,8 +40,9 @@ whatever the load:
   status's tracking error, reference minus estimate, to 1e-9 rad, and it is never older than the one of the
   step before: ``emulated_runs.replay_control_steps``).  The replay must give the same status
   and the same cable tensions (USRT all six, R3RT T_1 and T_2: the status carries them), and the same
-  whole command (the R3RT's roll torque too) on at least 90 % of the steps (commands are best effort,
-  the recorder may miss some on a starved machine; a joint state it missed, at most 10 % of the steps,
+  whole command (the R3RT's roll torque too) on at least 90 % of the steps, less one (commands are best
+  effort: the recorder may miss some on a starved machine, and a replay cut short can be two steps long;
+  a joint state it missed, at most 10 % of the steps,
   ends the replay at that step, since the controller's state after it depends on that sample).  A joint
   state with NaN (a diverged tail out of the sensors' range) gives the estimate-invalid fallback, no
   law: its status and, for the USRT, its tensions are compared, the estimate held from the joint states
@@ -67,6 +68,7 @@ from emulated_runs import (
     EMULATED_NODES,
     assert_estimate_on_the_truths_clock,
     assert_loop_rates,
+    assert_whole_commands,
     decode,
     diagnostics,
     graph_summary,
@@ -198,4 +200,4 @@ def test_every_control_step_is_the_librarys_law_on_what_the_node_had(run):
     mass = reflected_inertia(load_transmission(tail))      # the R3RT's on the package's model, as graph.py's
     replay = replay_control_steps(tail, plain(msgs), PERIOD, INNER_LOOP_SETTINGS["reference_timeout"].default, mass)
     valid = replay.steps - replay.invalid   # a diverged, starved run reads out of the sensors' range (NaN) a while
-    assert replay.whole >= 0.9 * valid, replay
+    assert_whole_commands(replay, valid)
