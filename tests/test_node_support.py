@@ -182,9 +182,11 @@ CHILD = textwrap.dedent(r"""
 """)
 
 
-def _spinning_child(code: str, out) -> subprocess.Popen:
-    """``code`` run as a node process (argv: ``out``, then ROS arguments), once it wrote "spinning" to ``out``."""
-    child = subprocess.Popen([sys.executable, "-c", code, str(out), "--ros-args"], stderr=subprocess.PIPE, text=True)
+def _spinning_child(code: str, out, *args: str) -> subprocess.Popen:
+    """``code`` run as a node process (argv: ``out``, ``args``, then ROS arguments), once it wrote "spinning" to
+    ``out``."""
+    child = subprocess.Popen([sys.executable, "-c", code, str(out), *args, "--ros-args"], stderr=subprocess.PIPE,
+                             text=True)
     end = time.monotonic() + 30
     while not (out.exists() and out.read_text() == "spinning") and time.monotonic() < end:
         time.sleep(0.05)
@@ -344,7 +346,7 @@ HANGING_CHILD = textwrap.dedent(r"""
     import sys, pathlib, time
     from rclpy.node import Node
     from tail_control.node_support import run, runner
-    out = pathlib.Path(sys.argv[1])
+    out, where = pathlib.Path(sys.argv[1]), sys.argv[2]
     runner.STOP_GRACE = 1.0
 
     class Stuck(Node):
@@ -353,51 +355,27 @@ HANGING_CHILD = textwrap.dedent(r"""
             self.create_timer(0.01, lambda: out.write_text("spinning"))
 
         def safe_stop(self):          # a stop that never ends (as a hung transport call would)
-            time.sleep(600)
+            if where == "stop":
+                time.sleep(600)
 
-    sys.exit(run([Stuck], sys.argv[2:]))
-""")
-
-
-def test_a_stop_that_hangs_ends_the_process_with_its_tracebacks(tmp_path):
-    """The runner's stop deadline (runner module doc, step 6): a node stuck in its own shutdown ends
-    STOP_GRACE after the stop began, exit code 1, the stuck thread's traceback in its stderr."""
-    child = _spinning_child(HANGING_CHILD, tmp_path / "state")
-    child.send_signal(signal.SIGTERM)
-    stopped = time.monotonic()
-    _, err = child.communicate(timeout=60)
-    assert child.returncode == 1, err
-    assert 1.0 <= time.monotonic() - stopped < 30.0      # the 1 s grace, not the 600 s sleep
-    assert "Timeout" in err and "in safe_stop" in err, err
-
-
-EXIT_HANGING_CHILD = textwrap.dedent(r"""
-    import sys, pathlib, time
-    from rclpy.node import Node
-    from tail_control.node_support import run, runner
-    out = pathlib.Path(sys.argv[1])
-    runner.STOP_GRACE = 1.0
-
-    class Plain(Node):
-        def __init__(self):
-            super().__init__("plain_node")
-            self.create_timer(0.01, lambda: out.write_text("spinning"))
-
-    code = run([Plain], sys.argv[2:])
+    code = run([Stuck], sys.argv[3:])
     time.sleep(600)                   # an exit that never ends (as a hung destructor at interpreter exit would)
     sys.exit(code)
 """)
 
 
-def test_an_exit_that_hangs_after_a_clean_stop_ends_the_process_too(tmp_path):
-    """The stop deadline stays armed after run returns (runner module doc, step 6)."""
-    child = _spinning_child(EXIT_HANGING_CHILD, tmp_path / "state")
+@pytest.mark.parametrize("where, frame", [("stop", "in safe_stop"), ("exit", "in <module>")])
+def test_a_stop_or_exit_that_hangs_ends_the_process_with_its_tracebacks(tmp_path, where, frame):
+    """The runner's stop deadline (runner module doc, step 6): a node stuck in its own shutdown, or in
+    its exit after a clean stop (the deadline stays armed after run returns), ends STOP_GRACE after the
+    stop began, exit code 1, the stuck thread's traceback in its stderr."""
+    child = _spinning_child(HANGING_CHILD, tmp_path / "state", where)
     child.send_signal(signal.SIGTERM)
     stopped = time.monotonic()
     _, err = child.communicate(timeout=60)
     assert child.returncode == 1, err
-    assert 1.0 <= time.monotonic() - stopped < 30.0
-    assert "Timeout" in err and "in <module>" in err, err
+    assert 1.0 <= time.monotonic() - stopped < 30.0      # the 1 s grace, not the 600 s sleep
+    assert "Timeout" in err and frame in err, err
 
 
 BLOCKED_CHILD = textwrap.dedent(r"""
