@@ -13,7 +13,7 @@ whatever the load:
   watchdog timeout (2 s each) above the scheduling stalls of a loaded machine (0.3-1.7 s measured; with
   the hardware's 50 ms watchdog every loaded run lost motor power within 2-5 s of device time, before
   the motion started, and the tail hung unpowered through the run).  After the inner loop is stopped
-  nothing feeds the watchdog until the driver is stopped (graph.py's stop stages), so a trip there is
+  nothing feeds the watchdog until the driver is stopped (graph.py's STOP_ORDER), so a trip there is
   allowed;
 * every loop topic was recorded at a plausible rate: at least 10 Hz over the run (a sanity floor, 3x
   below the slowest loaded figure), sensor frames in strictly increasing stamp and device sequence
@@ -145,7 +145,7 @@ def test_driver_kept_the_link_and_motor_power(run):
     assert "re-established" not in (out / "logs" / "teensy_driver.log").read_text()
     # while the loop ran (from its first control step to its last command, wall clock): no watchdog trip, power
     # on.  After the inner loop stops, nothing feeds the watchdog until the driver is stopped next (graph.py's
-    # stop stages), so a trip there is the stop's order, not a fault of the run.
+    # STOP_ORDER), so a trip there is the stop's order, not a fault of the run.
     first = min(t for t, m in msgs["/tail/controller_status"] if np.all(np.isfinite(m.tracking_error)))
     last = max(t for t, _ in msgs["/tail/actuator_command"])
     assert all(v["watchdog_trips"] == "0" for t, _, _, v in driver if t <= last), driver
