@@ -109,3 +109,17 @@ def test_a_node_that_does_not_stop_is_killed_with_its_tracebacks(tmp_path, monke
     log = g.logs["stuck"].read_text()
     assert "Current thread" in log and 'File "<string>", line 6' in log, log      # the SIGUSR1 tracebacks
     assert "not ended 2 s after SIGTERM" in log and " python" in log, log      # the thread list (main thread's name)
+
+
+def test_a_failed_bring_up_names_the_node_and_shows_its_log(tmp_path):
+    """A lifecycle node whose configure fails (a port that does not exist): the launcher exits 1 naming the
+    node and the transition, with the node's own reason from its log, and every node ends."""
+    from emulated_runs import run_scenario
+    run = tmp_path / "run"
+    proc = run_scenario("r3rt_emulated_lockstep.sh", run, 1.0, sets=["teensy_driver.port=/nonexistent/tty"],
+                        check=False)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "node '/teensy_driver': configure failed" in proc.stderr, proc.stderr
+    assert "cannot open /nonexistent/tty" in proc.stderr, proc.stderr          # the tail of the node's log
+    summary = json.loads((run / "summary.json").read_text())
+    assert all(c == 0 for c in summary["exit_codes"].values()), summary      # the others stopped cleanly

@@ -545,6 +545,9 @@ def main(argv=None) -> int:
             graph.ended_by = f"signal {signal.Signals(stop_signal[0]).name}"
     except (GraphError, BringupError) as exc:
         failure = str(exc)
+        node = getattr(exc, "node", "").lstrip("/")
+        if node in graph.logs:      # a failed transition: say why from the node's own log
+            failure += f"; its log ({graph.logs[node]}):\n{log_tail(graph.logs[node])}"
         run_wall = None
     finally:
         helper.destroy_node()

@@ -43,8 +43,10 @@ def rig(tmp_path):
 
 def _patient(hw):
     """Link and reply timeouts far above a loaded machine's interpreter stalls (for tests that do
-    not test link loss: 100 ms of silence was once a starved thread, not a lost link)."""
-    hw.config = dataclasses.replace(hw.config, link_timeout=120.0, reply_timeout=30.0)
+    not test link loss, or not yet: 100 ms of silence was once a starved thread, not a lost link);
+    returns the configuration it replaced."""
+    configured, hw.config = hw.config, dataclasses.replace(hw.config, link_timeout=120.0, reply_timeout=30.0)
+    return configured
 
 
 def _drive(hw, values, seconds):
@@ -105,8 +107,7 @@ def test_nonfinite_refused_and_out_of_range_clamped(rig):
 
 def test_link_loss_trips_the_watchdog_on_the_emulator_clock_and_the_driver_recovers(rig):
     mcu, hw = rig
-    configured = hw.config
-    _patient(hw)                          # no loss but the one below (a starved 0.1 s once counted as one)
+    configured = _patient(hw)             # no loss but the one below (a starved 0.1 s once counted as one)
     hw.configure()
     hw.enable()
     _drive(hw, np.full(6, 0.2), 0.2)
@@ -140,8 +141,7 @@ def test_link_loss_trips_the_watchdog_on_the_emulator_clock_and_the_driver_recov
 
 def test_estop_stays_latched_through_a_reconnect(rig):
     mcu, hw = rig
-    configured = hw.config
-    _patient(hw)                          # no loss but the one below
+    configured = _patient(hw)             # no loss but the one below
     hw.configure()
     hw.enable()
     _drive(hw, np.zeros(6), 0.05)

@@ -21,7 +21,12 @@ from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 
 
 class BringupError(RuntimeError):
-    """A lifecycle transition failed or timed out; the message names the node and the transition."""
+    """A lifecycle transition failed or timed out; the message names the node and the transition, ``node``
+    the node's name."""
+
+    def __init__(self, message: str, node: str):
+        super().__init__(message)
+        self.node = node
 
 
 def state_of(node: LifecycleNode) -> str:
@@ -38,7 +43,7 @@ def bring_up(node: LifecycleNode) -> None:
         result = trigger()
         if result != TransitionCallbackReturn.SUCCESS:
             raise BringupError(f"node '{node.get_name()}': {label} failed ({result.name}); "
-                               f"now {state_of(node)}")
+                               f"now {state_of(node)}", node=node.get_name())
 
 
 def bring_down(node: LifecycleNode) -> None:
@@ -80,7 +85,7 @@ class LifecycleClient:
             client = self._clients[service] = self.node.create_client(kind, service)
         while not client.wait_for_service(timeout_sec=0.1):
             if time.monotonic() > end:
-                raise BringupError(f"node '{name}': service {service} not available after {timeout:.0f} s")
+                raise BringupError(f"node '{name}': service {service} not available after {timeout:.0f} s", node=name)
         return client
 
     def _answer(self, client, future, end: float):
@@ -98,7 +103,7 @@ class LifecycleClient:
         client = self._client(name, GetState, end, timeout)
         while (answer := self._answer(client, client.call_async(GetState.Request()), end)) is None:
             if time.monotonic() >= end:
-                raise BringupError(f"node '{name}': get_state gave no answer within {timeout:.0f} s")
+                raise BringupError(f"node '{name}': get_state gave no answer within {timeout:.0f} s", node=name)
         return answer.current_state.id
 
     def transition(self, name: str, label: str, timeout: float = 60.0) -> None:
@@ -116,13 +121,13 @@ class LifecycleClient:
                 return
             if not future.done() and time.monotonic() >= end:
                 client.remove_pending_request(future)
-                raise BringupError(f"node '{name}': {label} gave no answer within {timeout:.0f} s")
+                raise BringupError(f"node '{name}': {label} gave no answer within {timeout:.0f} s", node=name)
             now = self.state(name, max(0.1, end - time.monotonic()))
             if now == goal:          # done; its answer was lost, or this was a repeat
                 client.remove_pending_request(future)
                 return
             if future.done():
-                raise BringupError(f"node '{name}': {label} failed (see the node's log)")
+                raise BringupError(f"node '{name}': {label} failed (see the node's log)", node=name)
             if now == before:        # the request never arrived: ask again
                 client.remove_pending_request(future)
                 future = client.call_async(req)
@@ -134,7 +139,7 @@ class LifecycleClient:
             if self.state(name, timeout) == before:
                 self.transition(name, label, timeout)
         if self.state(name, timeout) != State.PRIMARY_STATE_ACTIVE:
-            raise BringupError(f"node '{name}': not active after configure + activate")
+            raise BringupError(f"node '{name}': not active after configure + activate", node=name)
 
 
 def main(argv=None) -> int:
