@@ -13,7 +13,7 @@ import ctypes as C
 import math
 import sys
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from protocol_strategies import damaged_streams, f32, messages, u16, u32
 from tail_drivers.firmware_host import CDecoder, CMsg, load_library
@@ -51,6 +51,7 @@ blocks = st.one_of(junk, frames.map(lambda w: w[1:-1]),
 def case_decode(examples):
     @settings(max_examples=examples, database=None, deadline=None)
     @given(blocks)
+    @example(b"\x02")            # a COBS code one past the end: always tried, random blocks found it in 300 only mostly
     def run(block):
         seq, msg = C.c_uint32(), CMsg()
         with Exact(block) as buf:
